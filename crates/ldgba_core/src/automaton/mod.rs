@@ -1,0 +1,15 @@
+//! Automata over 2^AP: model, lasso acceptance, structural checks, HOA and DOT formats.
+
+mod accepts;
+mod dot;
+mod hoa_read;
+mod hoa_write;
+mod model;
+mod structure;
+
+pub use accepts::accepts_lasso;
+pub use dot::to_dot;
+pub use hoa_read::{from_hoa, HoaError};
+pub use hoa_write::{to_hoa, EpsilonMode};
+pub use model::{AccCond, Automaton, Cube, Edge, Guard, State};
+pub use structure::{deterministic_part, is_limit_deterministic};
