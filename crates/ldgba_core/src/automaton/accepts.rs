@@ -53,7 +53,7 @@ pub fn accepts_lasso(aut: &Automaton, prefix: &[u64], cycle: &[u64]) -> bool {
     }
     // SCCs of the reachable product; an SCC counts when it is inside the cycle part and the
     // union of marks on its internal edges satisfies the acceptance condition.
-    let comp = crate::automaton::structure::sccs(n * len, |v| succ[v].iter().map(|e| e.0));
+    let comp = crate::automaton::sccs(n * len, |v| succ[v].iter().map(|e| e.0));
     let mut inf = vec![0u64; n * len];
     let mut nontrivial = vec![false; n * len];
     for v in 0..n * len {

@@ -12,4 +12,4 @@ pub use dot::to_dot;
 pub use hoa_read::{from_hoa, HoaError};
 pub use hoa_write::{to_hoa, EpsilonMode};
 pub use model::{AccCond, Automaton, Cube, Edge, Guard, State};
-pub use structure::{deterministic_part, is_limit_deterministic};
+pub use structure::{deterministic_part, is_limit_deterministic, sccs};

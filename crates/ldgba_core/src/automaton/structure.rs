@@ -72,8 +72,8 @@ fn overlap(a: &super::Guard, b: &super::Guard) -> bool {
     a.cubes.iter().any(|x| b.cubes.iter().any(|y| x.and(y).is_some()))
 }
 
-/// The smallest deterministic part Q_D: states from which marked edges leave, closed under
-/// successors. `None` when that set is not deterministic, has ε-jumps, or acceptance is not
+/// The smallest deterministic part Q_D: states from which marked edges leave and targets of
+/// ε-jumps, closed under successors. `None` when that set is not deterministic, has ε-jumps, or acceptance is not
 /// generalized Büchi.
 pub fn deterministic_part(aut: &Automaton) -> Option<Vec<bool>> {
     if !aut.is_generalized_buchi() {
@@ -83,13 +83,17 @@ pub fn deterministic_part(aut: &Automaton) -> Option<Vec<bool>> {
     let mut in_d = vec![false; n];
     let mut stack: Vec<usize> = Vec::new();
     for (q, s) in aut.states.iter().enumerate() {
-        if s.edges.iter().any(|e| e.marks != 0) {
+        if s.edges.iter().any(|e| e.marks != 0) && !in_d[q] {
             in_d[q] = true;
             stack.push(q);
         }
+        for &t in &s.epsilon {
+            if !in_d[t as usize] {
+                in_d[t as usize] = true;
+                stack.push(t as usize);
+            }
+        }
     }
-    // A generalized Büchi condition with no set accepts every infinite run: then nothing needs
-    // to be deterministic beyond what is reachable from marked edges.
     while let Some(q) = stack.pop() {
         for e in &aut.states[q].edges {
             let t = e.target as usize;

@@ -1,4 +1,11 @@
-//! LTL → LDGBA translation (SPEC §3). PLACEHOLDER: being written.
+//! LTL → LDGBA translation (SPEC §3): simplify, build with the symmetric construction,
+//! then apply language-preserving reductions.
+
+mod bdd;
+mod ctx;
+mod raw;
+mod reduce;
+mod symmetric;
 
 use crate::automaton::Automaton;
 use crate::ltl::{Arena, FId, ParseError};
@@ -68,9 +75,57 @@ pub fn translate(text: &str, opts: &TranslateOptions) -> Result<Automaton, Trans
 /// Translate a formula already in an arena.
 pub fn translate_formula(
     arena: &mut Arena,
-    _f: FId,
-    _opts: &TranslateOptions,
+    f: FId,
+    opts: &TranslateOptions,
 ) -> Result<Automaton, TranslateError> {
-    let aps: Vec<String> = arena.ap_names().to_vec();
-    Ok(Automaton::new(aps, 1))
+    let ap_ids = arena.aps_of(f);
+    if ap_ids.len() > 64 {
+        return Err(TranslateError::TooManyAps {
+            count: ap_ids.len(),
+        });
+    }
+    let names: Vec<String> = ap_ids
+        .iter()
+        .map(|&i| arena.ap_names()[i as usize].clone())
+        .collect();
+    let g = if opts.simplify {
+        crate::ltl::simplify(arena, f)
+    } else {
+        crate::ltl::nnf(arena, f)
+    };
+    let mut ctx = ctx::Ctx::new(arena, &ap_ids);
+    let mut raw = symmetric::build(&mut ctx, g, opts.max_states.max(1))?;
+    if opts.simplify {
+        reduce::reduce(&mut raw, &mut ctx.bdd);
+    } else {
+        reduce::prune_useless(&mut raw);
+    }
+    Ok(raw.to_automaton(&mut ctx.bdd, names))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn phi1(a: &mut Arena) -> FId {
+        let mut parts = Vec::new();
+        for name in ["b1", "b2", "b3"] {
+            let b = a.ap(name);
+            let fb = a.finally(b);
+            parts.push(a.globally(fb));
+        }
+        let obs = a.ap("obs");
+        let nobs = a.not(obs);
+        parts.push(a.globally(nobs));
+        a.and(parts)
+    }
+
+    #[test]
+    fn case1_is_one_state_three_sets() {
+        let mut a = Arena::new();
+        let f = phi1(&mut a);
+        let aut = translate_formula(&mut a, f, &TranslateOptions::default()).unwrap();
+        assert_eq!((aut.num_states(), aut.num_sets), (1, 3), "{aut:?}");
+        assert!(crate::automaton::is_limit_deterministic(&aut));
+    }
 }
