@@ -1,6 +1,7 @@
 //! LTL formulas: hash-consed representation, parser, printer, normal forms, simplification.
 
 mod formula;
+mod lexer;
 mod nnf;
 mod parser;
 mod print;
