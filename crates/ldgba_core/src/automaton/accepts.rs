@@ -7,7 +7,10 @@ use super::model::Automaton;
 /// Builds the product of the automaton with the lasso (ε-jumps keep the position) and looks
 /// for a reachable strongly connected part inside the cycle whose edges satisfy the acceptance.
 pub fn accepts_lasso(aut: &Automaton, prefix: &[u64], cycle: &[u64]) -> bool {
-    assert!(!cycle.is_empty(), "the loop of a lasso word must not be empty");
+    assert!(
+        !cycle.is_empty(),
+        "the loop of a lasso word must not be empty"
+    );
     let n = aut.states.len();
     let len = prefix.len() + cycle.len();
     let next_pos = |p: usize| if p + 1 < len { p + 1 } else { prefix.len() };
@@ -68,6 +71,9 @@ pub fn accepts_lasso(aut: &Automaton, prefix: &[u64], cycle: &[u64]) -> bool {
         }
     }
     (0..n * len).any(|v| {
-        seen[v] && v % len >= prefix.len() && nontrivial[comp[v]] && aut.acceptance.holds(inf[comp[v]])
+        seen[v]
+            && v % len >= prefix.len()
+            && nontrivial[comp[v]]
+            && aut.acceptance.holds(inf[comp[v]])
     })
 }

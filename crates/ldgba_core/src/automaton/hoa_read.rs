@@ -16,5 +16,9 @@ pub struct HoaError {
 
 /// Read one automaton in HOA v1 format.
 pub fn from_hoa(_text: &str) -> Result<Automaton, HoaError> {
-    Err(HoaError { message: "HOA reader not merged yet".into(), line: 1, column: 1 })
+    Err(HoaError {
+        message: "HOA reader not merged yet".into(),
+        line: 1,
+        column: 1,
+    })
 }

@@ -87,7 +87,8 @@ impl Guard {
 
     /// Drop cubes implied by another cube.
     pub fn simplify(&mut self) {
-        self.cubes.sort_unstable_by_key(|c| (c.care.count_ones(), c.care, c.value));
+        self.cubes
+            .sort_unstable_by_key(|c| (c.care.count_ones(), c.care, c.value));
         self.cubes.dedup();
         let mut kept: Vec<Cube> = Vec::with_capacity(self.cubes.len());
         for c in &self.cubes {

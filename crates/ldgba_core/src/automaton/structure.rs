@@ -69,7 +69,9 @@ where
 
 /// Whether two guards share a letter.
 fn overlap(a: &super::Guard, b: &super::Guard) -> bool {
-    a.cubes.iter().any(|x| b.cubes.iter().any(|y| x.and(y).is_some()))
+    a.cubes
+        .iter()
+        .any(|x| b.cubes.iter().any(|y| x.and(y).is_some()))
 }
 
 /// The smallest deterministic part Q_D: states from which marked edges leave and targets of
@@ -132,13 +134,15 @@ pub fn is_limit_deterministic(aut: &Automaton) -> bool {
         // deterministic after some point, which holds trivially only if it is deterministic.
         return aut.states.iter().all(|s| {
             s.epsilon.is_empty()
-                && s.edges
-                    .iter()
-                    .enumerate()
-                    .all(|(i, a)| s.edges[i + 1..].iter().all(|b| !overlap(&a.guard, &b.guard)))
+                && s.edges.iter().enumerate().all(|(i, a)| {
+                    s.edges[i + 1..]
+                        .iter()
+                        .all(|b| !overlap(&a.guard, &b.guard))
+                })
         });
     }
-    aut.states.iter().enumerate().all(|(q, s)| {
-        in_d[q] || s.epsilon.iter().all(|&t| in_d[t as usize])
-    })
+    aut.states
+        .iter()
+        .enumerate()
+        .all(|(q, s)| in_d[q] || s.epsilon.iter().all(|&t| in_d[t as usize]))
 }

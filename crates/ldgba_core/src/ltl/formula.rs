@@ -342,7 +342,11 @@ impl Arena {
 
     /// Number of nodes of the formula as a tree (shared subformulas counted each time).
     pub fn size(&self, f: FId) -> usize {
-        1 + self.children(f).iter().map(|&c| self.size(c)).sum::<usize>()
+        1 + self
+            .children(f)
+            .iter()
+            .map(|&c| self.size(c))
+            .sum::<usize>()
     }
 
     /// APs occurring in a formula, in order of first occurrence (left to right).

@@ -67,13 +67,18 @@ fn go(a: &mut Arena, f: FId, neg: bool, memo: &mut HashMap<(FId, bool), FId>) ->
                 a.globally(h)
             }
         }
-        Node::Until(x, y) | Node::WeakUntil(x, y) | Node::Release(x, y) | Node::StrongRelease(x, y) => {
+        Node::Until(x, y)
+        | Node::WeakUntil(x, y)
+        | Node::Release(x, y)
+        | Node::StrongRelease(x, y) => {
             let hx = go(a, x, neg, memo);
             let hy = go(a, y, neg, memo);
             match (n, neg) {
                 (Node::Until(..), false) | (Node::Release(..), true) => a.until(hx, hy),
                 (Node::Until(..), true) | (Node::Release(..), false) => a.release(hx, hy),
-                (Node::WeakUntil(..), false) | (Node::StrongRelease(..), true) => a.weak_until(hx, hy),
+                (Node::WeakUntil(..), false) | (Node::StrongRelease(..), true) => {
+                    a.weak_until(hx, hy)
+                }
                 _ => a.strong_release(hx, hy),
             }
         }

@@ -14,7 +14,11 @@ use std::collections::HashMap;
 pub fn simplify(arena: &mut Arena, f: FId) -> FId {
     let g = nnf(arena, f);
     let mut memo = HashMap::new();
-    Simplifier { a: arena, memo: &mut memo }.go(g)
+    Simplifier {
+        a: arena,
+        memo: &mut memo,
+    }
+    .go(g)
 }
 
 struct Simplifier<'a> {
@@ -41,7 +45,8 @@ impl Simplifier<'_> {
         let n = self.a.node(f).clone();
         let ch: Vec<FId> = self.a.children(f).into_iter().map(|c| self.go(c)).collect();
         let r = self.step(&n, ch);
-        let r = if r != f && !self.memo.contains_key(&r) && self.a.children(r) != self.a.children(f) {
+        let r = if r != f && !self.memo.contains_key(&r) && self.a.children(r) != self.a.children(f)
+        {
             // The rewritten node may enable further rules; its children are already simplified.
             let n2 = self.a.node(r).clone();
             let ch2 = self.a.children(r);
@@ -133,7 +138,11 @@ impl Simplifier<'_> {
 
     /// Merge like operators among the children of a conjunction or disjunction.
     fn junction(&mut self, ch: Vec<FId>, is_and: bool) -> FId {
-        let flat = if is_and { self.a.and(ch) } else { self.a.or(ch) };
+        let flat = if is_and {
+            self.a.and(ch)
+        } else {
+            self.a.or(ch)
+        };
         let cs: Vec<FId> = match self.a.node(flat) {
             Node::And(cs) if is_and => cs.to_vec(),
             Node::Or(cs) if !is_and => cs.to_vec(),
@@ -187,7 +196,11 @@ impl Simplifier<'_> {
         }
         if !same.is_empty() {
             let j = join(self, same);
-            let x = if is_and { self.globally(j) } else { self.finally(j) };
+            let x = if is_and {
+                self.globally(j)
+            } else {
+                self.finally(j)
+            };
             out.push(x);
         }
         if !nested.is_empty() {

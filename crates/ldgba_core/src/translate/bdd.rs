@@ -364,7 +364,11 @@ mod tests {
         let y = b.ithvar(1);
         let ny = b.not(y);
         let mut memo = FxHashMap::default();
-        let g = b.compose(f, &mut |_, v| if v == 2 { Some(ny) } else { None }, &mut memo);
+        let g = b.compose(
+            f,
+            &mut |_, v| if v == 2 { Some(ny) } else { None },
+            &mut memo,
+        );
         let expect = b.or(x, ny);
         assert_eq!(g, expect);
         let cover = b.isop(g);

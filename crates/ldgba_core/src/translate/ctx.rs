@@ -50,7 +50,11 @@ pub fn fix_of(n: &Node) -> Fix {
 impl<'a> Ctx<'a> {
     /// A context for formulas over the given APs (arena AP indices, in automaton order).
     pub fn new(arena: &'a mut Arena, aps: &[u32]) -> Ctx<'a> {
-        let ap_bit = aps.iter().enumerate().map(|(i, &a)| (a, i as u32)).collect();
+        let ap_bit = aps
+            .iter()
+            .enumerate()
+            .map(|(i, &a)| (a, i as u32))
+            .collect();
         Ctx {
             arena,
             bdd: Bdd::new(),
@@ -239,7 +243,11 @@ impl<'a> Ctx<'a> {
     }
 
     fn split_many_rec(&mut self, fs: &mut Vec<Ref>, guard: Ref, out: &mut Vec<(Ref, Vec<Ref>)>) {
-        let v = fs.iter().map(|&f| self.bdd.var(f)).min().unwrap_or(u32::MAX);
+        let v = fs
+            .iter()
+            .map(|&f| self.bdd.var(f))
+            .min()
+            .unwrap_or(u32::MAX);
         if v >= self.n_ap {
             out.push((guard, fs.clone()));
             return;
@@ -299,12 +307,16 @@ impl<'a> Ctx<'a> {
 
     /// Whether a state mentions a least-fixpoint operator anywhere (else it is a safety state).
     pub fn state_has_mu(&mut self, f: Ref) -> bool {
-        self.atoms_of(f).into_iter().any(|a| self.has_kind(a, Fix::Mu))
+        self.atoms_of(f)
+            .into_iter()
+            .any(|a| self.has_kind(a, Fix::Mu))
     }
 
     /// Whether a state mentions a greatest-fixpoint operator anywhere (else co-safety).
     pub fn state_has_nu(&mut self, f: Ref) -> bool {
-        self.atoms_of(f).into_iter().any(|a| self.has_kind(a, Fix::Nu))
+        self.atoms_of(f)
+            .into_iter()
+            .any(|a| self.has_kind(a, Fix::Nu))
     }
 
     /// Guess candidates of a state: μ-subformulas inside some ν-operator (for X) and
@@ -313,8 +325,11 @@ impl<'a> Ctx<'a> {
         let mut xs = FxHashSet::default();
         let mut ys = FxHashSet::default();
         let mut seen = FxHashSet::default();
-        let mut stack: Vec<(FId, bool, bool)> =
-            self.atoms_of(f).into_iter().map(|a| (a, false, false)).collect();
+        let mut stack: Vec<(FId, bool, bool)> = self
+            .atoms_of(f)
+            .into_iter()
+            .map(|a| (a, false, false))
+            .collect();
         while let Some((g, under_nu, under_mu)) = stack.pop() {
             if !seen.insert((g, under_nu, under_mu)) {
                 continue;

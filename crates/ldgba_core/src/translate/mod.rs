@@ -35,7 +35,11 @@ pub struct TranslateOptions {
 
 impl Default for TranslateOptions {
     fn default() -> Self {
-        TranslateOptions { construction: Construction::Auto, max_states: 100_000, simplify: true }
+        TranslateOptions {
+            construction: Construction::Auto,
+            max_states: 100_000,
+            simplify: true,
+        }
     }
 }
 

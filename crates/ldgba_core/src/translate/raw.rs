@@ -52,7 +52,10 @@ impl Raw {
         if guard == FALSE {
             return;
         }
-        if let Some(e) = edges.iter_mut().find(|e| e.target == target && e.marks == marks) {
+        if let Some(e) = edges
+            .iter_mut()
+            .find(|e| e.target == target && e.marks == marks)
+        {
             e.guard = bdd.or(e.guard, guard);
         } else {
             edges.push(RawEdge {

@@ -70,9 +70,11 @@ pub fn prune_useless(raw: &mut Raw) {
     for c in 0..ncomp {
         let mut u = cyclic[c] && seen[c] & all == all;
         if !u {
-            u = by_comp[c]
-                .iter()
-                .any(|&v| successors(raw, v).iter().any(|&t| comp[t] != c && useful_comp[comp[t]]));
+            u = by_comp[c].iter().any(|&v| {
+                successors(raw, v)
+                    .iter()
+                    .any(|&t| comp[t] != c && useful_comp[comp[t]])
+            });
         }
         useful_comp[c] = u;
     }
@@ -234,7 +236,13 @@ fn redirect_initial(raw: &mut Raw, bdd: &mut Bdd, incl: &mut Inclusion) {
     for st in &mut raw.states {
         let mut edges: Vec<RawEdge> = Vec::new();
         for e in std::mem::take(&mut st.edges) {
-            Raw::add_edge(bdd, &mut edges, e.guard, replaced[e.target as usize], e.marks);
+            Raw::add_edge(
+                bdd,
+                &mut edges,
+                e.guard,
+                replaced[e.target as usize],
+                e.marks,
+            );
         }
         st.edges = edges;
         for t in &mut st.eps {
@@ -332,7 +340,11 @@ fn set_redundant(raw: &Raw, j: u32) -> bool {
 fn bisimulation(raw: &mut Raw, bdd: &mut Bdd) {
     let n = raw.states.len();
     let mut class: Vec<u32> = raw.states.iter().map(|s| s.det as u32).collect();
-    let mut count = class.iter().copied().collect::<std::collections::BTreeSet<_>>().len();
+    let mut count = class
+        .iter()
+        .copied()
+        .collect::<std::collections::BTreeSet<_>>()
+        .len();
     type Sig = (u32, Vec<(u32, u64, Ref)>, Vec<u32>);
     loop {
         let mut index: FxHashMap<Sig, u32> = FxHashMap::default();
@@ -342,8 +354,10 @@ fn bisimulation(raw: &mut Raw, bdd: &mut Bdd) {
             for e in &st.edges {
                 Raw::add_edge(bdd, &mut merged, e.guard, class[e.target as usize], e.marks);
             }
-            let mut edges: Vec<(u32, u64, Ref)> =
-                merged.iter().map(|e| (e.target, e.marks, e.guard)).collect();
+            let mut edges: Vec<(u32, u64, Ref)> = merged
+                .iter()
+                .map(|e| (e.target, e.marks, e.guard))
+                .collect();
             edges.sort_unstable();
             let mut eps: Vec<u32> = st.eps.iter().map(|&t| class[t as usize]).collect();
             eps.sort_unstable();
@@ -367,12 +381,22 @@ fn bisimulation(raw: &mut Raw, bdd: &mut Bdd) {
     let mut new_states = Vec::with_capacity(count);
     let mut order: Vec<u32> = rep.keys().copied().collect();
     order.sort_unstable_by_key(|c| rep[c]);
-    let pos: FxHashMap<u32, u32> = order.iter().enumerate().map(|(i, &c)| (c, i as u32)).collect();
+    let pos: FxHashMap<u32, u32> = order
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| (c, i as u32))
+        .collect();
     for c in &order {
         let st = &raw.states[rep[c]];
         let mut edges: Vec<RawEdge> = Vec::new();
         for e in &st.edges {
-            Raw::add_edge(bdd, &mut edges, e.guard, pos[&class[e.target as usize]], e.marks);
+            Raw::add_edge(
+                bdd,
+                &mut edges,
+                e.guard,
+                pos[&class[e.target as usize]],
+                e.marks,
+            );
         }
         let mut eps: Vec<u32> = st.eps.iter().map(|&t| pos[&class[t as usize]]).collect();
         eps.sort_unstable();
