@@ -354,8 +354,15 @@ impl<'a> Ctx<'a> {
     }
 
     /// φ[X]_ν (EKS20): μ-operators outside X become false, those in X weaken; the result is
-    /// a safety formula.
-    pub fn rewrite_nu(&mut self, f: FId, xs: &[FId], memo: &mut FxHashMap<FId, FId>) -> FId {
+    /// a safety formula. `G` formulas in `gfalse` (guessed not to hold almost always, so they
+    /// hold nowhere) become false too.
+    pub fn rewrite_nu(
+        &mut self,
+        f: FId,
+        xs: &[FId],
+        gfalse: &[FId],
+        memo: &mut FxHashMap<FId, FId>,
+    ) -> FId {
         if let Some(&r) = memo.get(&f) {
             return r;
         }
@@ -363,16 +370,17 @@ impl<'a> Ctx<'a> {
         let inx = xs.binary_search(&f).is_ok();
         let r = match n {
             Node::Finally(_) => self.arena.constant(inx),
+            Node::Globally(_) if gfalse.binary_search(&f).is_ok() => self.arena.ff(),
             Node::Until(g, h) | Node::StrongRelease(g, h) if !inx => {
                 let _ = (g, h);
                 self.arena.ff()
             }
             Node::Until(g, h) => {
-                let (g, h) = (self.rewrite_nu(g, xs, memo), self.rewrite_nu(h, xs, memo));
+                let (g, h) = (self.rewrite_nu(g, xs, gfalse, memo), self.rewrite_nu(h, xs, gfalse, memo));
                 self.arena.weak_until(g, h)
             }
             Node::StrongRelease(g, h) => {
-                let (g, h) = (self.rewrite_nu(g, xs, memo), self.rewrite_nu(h, xs, memo));
+                let (g, h) = (self.rewrite_nu(g, xs, gfalse, memo), self.rewrite_nu(h, xs, gfalse, memo));
                 self.arena.release(g, h)
             }
             _ => {
@@ -380,7 +388,7 @@ impl<'a> Ctx<'a> {
                     .arena
                     .children(f)
                     .into_iter()
-                    .map(|c| self.rewrite_nu(c, xs, memo))
+                    .map(|c| self.rewrite_nu(c, xs, gfalse, memo))
                     .collect();
                 self.arena.rebuild(&n, &ch)
             }

@@ -98,12 +98,31 @@ pub fn translate_formula(
         crate::ltl::nnf(arena, f)
     };
     let mut ctx = ctx::Ctx::new(arena, &ap_ids);
-    let mut raw = symmetric::build(&mut ctx, g, opts.max_states.max(1))?;
-    if opts.simplify {
-        reduce::reduce(&mut raw, &mut ctx.bdd);
-    } else {
-        reduce::prune_useless(&mut raw);
+    let max = opts.max_states.max(1);
+    let mut best: Option<raw::Raw> = None;
+    // Portfolio over the monitor layouts: parallel GF-monitors first (kept on ties, as the
+    // learner may then satisfy obligations in any order), round-robin ones second.
+    for round_robin in [false, true] {
+        let mut raw = match symmetric::build(&mut ctx, g, max, round_robin) {
+            Ok(r) => r,
+            Err(e) if best.is_none() && !round_robin => {
+                // The product layout can blow up where the round-robin one does not.
+                let _ = e;
+                continue;
+            }
+            Err(e) if best.is_none() => return Err(e),
+            Err(_) => continue,
+        };
+        if opts.simplify {
+            reduce::reduce(&mut raw, &mut ctx.bdd);
+        } else {
+            reduce::prune_useless(&mut raw);
+        }
+        if best.as_ref().is_none_or(|b| raw.states.len() < b.states.len()) {
+            best = Some(raw);
+        }
     }
+    let raw = best.ok_or(TranslateError::StateLimit { limit: max })?;
     Ok(raw.to_automaton(&mut ctx.bdd, names))
 }
 

@@ -18,6 +18,7 @@ pub fn reduce(raw: &mut Raw, bdd: &mut Bdd) {
         let before = (raw.states.len(), raw.num_sets, edge_count(raw));
         let mut incl = Inclusion::default();
         subsume_jumps(raw, bdd, &mut incl);
+        drop_delayable_jumps(raw, bdd, &mut incl);
         redirect_initial(raw, bdd, &mut incl);
         raw.compact();
         prune_useless(raw);
@@ -212,6 +213,56 @@ fn subsume_jumps(raw: &mut Raw, bdd: &mut Bdd, incl: &mut Inclusion) {
         }
         raw.states[q].eps = keep;
     }
+}
+
+/// Drop jumps that could as well be taken one letter later: a jump q → p goes when, for
+/// every letter p reads, q moves to a state that accepts what p accepts after that letter —
+/// a deterministic state, or one of its remaining jumps other than this one. Dropping one
+/// jump at a time against the jumps still present keeps the language.
+fn drop_delayable_jumps(raw: &mut Raw, bdd: &mut Bdd, incl: &mut Inclusion) {
+    for q in (0..raw.states.len()).rev() {
+        if raw.states[q].det {
+            continue;
+        }
+        let mut i = 0;
+        while i < raw.states[q].eps.len() {
+            let p = raw.states[q].eps[i];
+            if delayable(raw, bdd, incl, q as u32, p) {
+                raw.states[q].eps.remove(i);
+            } else {
+                i += 1;
+            }
+        }
+    }
+}
+
+fn delayable(raw: &Raw, bdd: &mut Bdd, incl: &mut Inclusion, q: u32, p: u32) -> bool {
+    for ep in &raw.states[p as usize].edges {
+        let mut rest = ep.guard;
+        for eq in &raw.states[q as usize].edges {
+            if bdd.and(ep.guard, eq.guard) == FALSE {
+                continue;
+            }
+            let nq = bdd.not(eq.guard);
+            rest = bdd.and(rest, nq);
+            let tq = eq.target;
+            let ok = if raw.states[tq as usize].det {
+                incl.check(raw, bdd, ep.target, tq)
+            } else {
+                raw.states[tq as usize]
+                    .eps
+                    .iter()
+                    .any(|&t| !(tq == q && t == p) && incl.check(raw, bdd, ep.target, t))
+            };
+            if !ok {
+                return false;
+            }
+        }
+        if rest != FALSE {
+            return false;
+        }
+    }
+    true
 }
 
 /// Replace initial-part states by a jump target that accepts everything they accept.

@@ -20,6 +20,8 @@ use rustc_hash::FxHashMap;
 struct AccKey {
     safety: Ref,
     monitors: Vec<(Ref, Ref)>,
+    /// With round-robin monitors: which multi-state monitor is active.
+    turn: u32,
 }
 
 /// Largest number of guess atoms per state; 2^n guesses are tried.
@@ -32,10 +34,20 @@ struct Builder<'c, 'a> {
     acc_index: FxHashMap<AccKey, u32>,
     acc_keys: Vec<Option<AccKey>>,
     max_states: usize,
+    round_robin: bool,
+    stateless: FxHashMap<Ref, bool>,
 }
 
 /// Build the LDGBA of an NNF formula; marks are final (`num_sets` sets, at least one).
-pub fn build(c: &mut Ctx, f: FId, max_states: usize) -> Result<Raw, TranslateError> {
+///
+/// With `round_robin`, GF-monitors that need more than one state run one at a time (each
+/// still marks its own set), which keeps the accepting part linear instead of a product.
+pub fn build(
+    c: &mut Ctx,
+    f: FId,
+    max_states: usize,
+    round_robin: bool,
+) -> Result<Raw, TranslateError> {
     let mut b = Builder {
         c,
         raw: Raw::default(),
@@ -43,6 +55,8 @@ pub fn build(c: &mut Ctx, f: FId, max_states: usize) -> Result<Raw, TranslateErr
         acc_index: FxHashMap::default(),
         acc_keys: Vec::new(),
         max_states,
+        round_robin,
+        stateless: FxHashMap::default(),
     };
     let start = b.c.unfold(f);
     b.raw.initial = b.state_for(start)?;
@@ -75,6 +89,7 @@ impl Builder<'_, '_> {
             return self.acc_state(AccKey {
                 safety: q,
                 monitors: vec![],
+                turn: 0,
             });
         }
         if let Some(&i) = self.init_index.get(&q) {
@@ -163,21 +178,30 @@ impl Builder<'_, '_> {
                 limit: self.max_states,
             });
         }
+        let ycg: Vec<FId> = yc
+            .iter()
+            .copied()
+            .filter(|&g| matches!(self.c.arena.node(g), Node::Globally(_)))
+            .collect();
         let mut out = Vec::new();
         for xmask in 0u32..(1 << xc.len()) {
             let xs: Vec<FId> = pick(&xc, xmask);
-            let mut nu_memo = FxHashMap::default();
-            let r = self
-                .c
-                .map_atoms(q, |c, a| c.rewrite_nu(a, &xs, &mut nu_memo));
-            if r == FALSE {
-                continue;
-            }
             'guess: for ymask in 0u32..(1 << yc.len()) {
                 let ys: Vec<FId> = pick(&yc, ymask);
-                let mut safety = r;
+                let gfalse: Vec<FId> = ycg
+                    .iter()
+                    .copied()
+                    .filter(|g| ys.binary_search(g).is_err())
+                    .collect();
+                let mut nu_memo = FxHashMap::default();
+                let mut safety = self
+                    .c
+                    .map_atoms(q, |c, a| c.rewrite_nu(a, &xs, &gfalse, &mut nu_memo));
+                if safety == FALSE {
+                    continue 'guess;
+                }
                 for &psi in &ys {
-                    let body = self.c.rewrite_nu(psi, &xs, &mut nu_memo);
+                    let body = self.c.rewrite_nu(psi, &xs, &gfalse, &mut nu_memo);
                     let g = self.c.arena.globally(body);
                     let u = self.c.unfold(g);
                     safety = self.c.bdd.and(safety, u);
@@ -202,7 +226,11 @@ impl Builder<'_, '_> {
                 }
                 monitors.sort_unstable();
                 monitors.dedup();
-                let t = self.acc_state(AccKey { safety, monitors })?;
+                let t = self.acc_state(AccKey {
+                    safety,
+                    monitors,
+                    turn: 0,
+                })?;
                 out.push(t);
             }
         }
@@ -231,6 +259,17 @@ impl Builder<'_, '_> {
             };
             let mut fs = vec![key.safety];
             fs.extend(key.monitors.iter().map(|m| m.0));
+            // Rank of each monitor among the multi-state ones (None: single-state).
+            let mut ranks = Vec::with_capacity(key.monitors.len());
+            let mut n_multi = 0u32;
+            for &(_, reset) in &key.monitors {
+                if self.round_robin && !self.is_stateless(reset) {
+                    ranks.push(Some(n_multi));
+                    n_multi += 1;
+                } else {
+                    ranks.push(None);
+                }
+            }
             let mut edges = Vec::new();
             for (guard, res) in self.c.split_many(&fs) {
                 let safety = self.c.successor(res[0]);
@@ -238,22 +277,48 @@ impl Builder<'_, '_> {
                     continue;
                 }
                 let mut marks = 0u64;
+                let mut turn = key.turn;
                 let mut monitors = Vec::with_capacity(key.monitors.len());
                 for (j, &(_, reset)) in key.monitors.iter().enumerate() {
-                    if res[j + 1] == TRUE {
+                    if ranks[j].is_some_and(|r| r != key.turn) {
+                        monitors.push((reset, reset));
+                    } else if res[j + 1] == TRUE {
                         marks |= 1 << j;
                         monitors.push((reset, reset));
+                        if ranks[j].is_some() {
+                            turn = (key.turn + 1) % n_multi;
+                        }
                     } else {
                         monitors.push((self.c.successor(res[j + 1]), reset));
                     }
                 }
-                let t = self.acc_state(AccKey { safety, monitors })?;
+                let t = self.acc_state(AccKey {
+                    safety,
+                    monitors,
+                    turn,
+                })?;
                 Raw::add_edge(&mut self.c.bdd, &mut edges, guard, t, marks);
             }
             self.raw.states[i].edges = edges;
             i += 1;
         }
         Ok(())
+    }
+
+    /// Whether a GF-monitor never leaves its reset state (e.g. the one of `GF a`).
+    fn is_stateless(&mut self, reset: Ref) -> bool {
+        if let Some(&b) = self.stateless.get(&reset) {
+            return b;
+        }
+        let mut b = true;
+        for (_, res) in self.c.split(reset) {
+            if res != TRUE && self.c.successor(res) != reset {
+                b = false;
+                break;
+            }
+        }
+        self.stateless.insert(reset, b);
+        b
     }
 
     /// Sets beyond a state's own monitors are satisfied trivially: mark them on every edge.
