@@ -1,6 +1,14 @@
-//! HOA v1 reader. PLACEHOLDER: being written in a helper branch.
+//! HOA v1 reader (spec: adl/hoaf): the parser, the header (items in any order, aliases, any
+//! Fin/Inf acceptance) and label expressions; `hoa_body` reads the `State:` blocks.
+//! Alternation and complemented sets (`Inf(!x)`) are rejected with an error, and nothing in
+//! the reader may panic or recurse without bound on any input.
 
-use super::model::Automaton;
+use std::collections::{HashMap, HashSet};
+
+use super::hoa_label::{self as label, Dnf};
+use super::hoa_lex::{Lexer, Pos, Tok, Token};
+use super::hoa_write::EPSILON_AP;
+use super::model::{AccCond, Automaton};
 
 /// A malformed or unsupported HOA input, with its position.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -14,7 +22,384 @@ pub struct HoaError {
     pub column: usize,
 }
 
-/// Read one automaton in HOA v1 format.
-pub fn from_hoa(_text: &str) -> Result<Automaton, HoaError> {
-    Err(HoaError { message: "HOA reader not merged yet".into(), line: 1, column: 1 })
+/// Deepest nesting of `(` and `!`: the parser recurses once per level.
+const MAX_NESTING: usize = 100;
+/// Most `Fin`/`Inf` atoms: `AccCond` is a recursive tree that is dropped recursively.
+const MAX_ACC_ATOMS: usize = 4096;
+/// Letters are `u64` bitmasks, acceptance marks too.
+const MAX_APS: usize = 64;
+const MAX_SETS: u32 = 64;
+
+/// Header items seen so far.
+#[derive(Default)]
+pub(super) struct Header {
+    pub(super) states: Option<u32>,
+    pub(super) starts: Vec<(u32, Pos)>,
+    pub(super) aps: Option<Vec<String>>,
+    pub(super) aliases: HashMap<String, Dnf>,
+    /// AP indices used by aliases before `AP:` was read, checked once the header is complete.
+    pub(super) pending_aps: Vec<(u32, Pos)>,
+    pub(super) acceptance: Option<(u32, AccCond)>,
+    pub(super) acc_name: Option<String>,
+    pub(super) name: Option<String>,
+    pub(super) seen: HashSet<String>,
+}
+
+/// Recursive-descent parser with one token of lookahead.
+pub(super) struct Parser<'a> {
+    lex: Lexer<'a>,
+    peeked: Option<Token>,
+    pub(super) h: Header,
+}
+
+/// Read one automaton in HOA v1 format (text after its `--END--` is ignored).
+///
+/// An AP named `epsilon` is taken as the ε convention of [`super::to_hoa`] in
+/// [`super::EpsilonMode::Keep`]: edges whose every cube needs it become ε-jumps, other edges
+/// keep their letters with `epsilon` false, and the AP is removed from `aps`.
+pub fn from_hoa(text: &str) -> Result<Automaton, HoaError> {
+    let mut p = Parser {
+        lex: Lexer::new(text),
+        peeked: None,
+        h: Header::default(),
+    };
+    p.header()?;
+    p.body()
+}
+
+/// "expected X, found Y" at the token.
+pub(super) fn found(t: &Token, expected: &str) -> HoaError {
+    t.pos
+        .error(format!("expected {expected}, found {}", t.tok.describe()))
+}
+
+impl Parser<'_> {
+    pub(super) fn bump(&mut self) -> Result<Token, HoaError> {
+        match self.peeked.take() {
+            Some(t) => Ok(t),
+            None => self.lex.next_token(),
+        }
+    }
+
+    pub(super) fn peek_token(&mut self) -> Result<&Token, HoaError> {
+        let t = match self.peeked.take() {
+            Some(t) => t,
+            None => self.lex.next_token()?,
+        };
+        Ok(self.peeked.insert(t))
+    }
+
+    pub(super) fn peek(&mut self) -> Result<&Tok, HoaError> {
+        Ok(&self.peek_token()?.tok)
+    }
+
+    pub(super) fn expect(&mut self, want: Tok) -> Result<Pos, HoaError> {
+        let t = self.bump()?;
+        if t.tok == want {
+            Ok(t.pos)
+        } else {
+            Err(found(&t, &want.describe()))
+        }
+    }
+
+    pub(super) fn expect_int(&mut self, what: &str) -> Result<(u32, Pos), HoaError> {
+        let t = self.bump()?;
+        match t.tok {
+            Tok::Int(i) => Ok((i, t.pos)),
+            _ => Err(found(&t, what)),
+        }
+    }
+
+    fn expect_string(&mut self, what: &str) -> Result<String, HoaError> {
+        let t = self.bump()?;
+        match t.tok {
+            Tok::Str(s) => Ok(s),
+            _ => Err(found(&t, what)),
+        }
+    }
+
+    fn header(&mut self) -> Result<(), HoaError> {
+        let t = self.bump()?;
+        if t.tok != Tok::HeaderName("HOA".into()) {
+            return Err(found(&t, "'HOA:' at the start of the automaton"));
+        }
+        let v = self.bump()?;
+        match &v.tok {
+            Tok::Ident(s) if s == "v1" => {}
+            Tok::Ident(s) => {
+                return Err(v
+                    .pos
+                    .error(format!("unsupported HOA version '{s}' (v1 is read)")))
+            }
+            _ => return Err(found(&v, "a format version")),
+        }
+        self.h.seen.insert("HOA".into());
+        let body = loop {
+            let t = self.bump()?;
+            match t.tok {
+                Tok::Body => break t.pos,
+                Tok::HeaderName(name) => self.header_item(&name, t.pos)?,
+                _ => return Err(found(&t, "a header item or '--BODY--'")),
+            }
+        };
+        if self.h.acceptance.is_none() {
+            return Err(body.error("missing 'Acceptance:' header"));
+        }
+        let n_aps = self.h.aps.as_ref().map_or(0, Vec::len);
+        if let Some(&(i, pos)) = self.h.pending_aps.iter().find(|p| p.0 as usize >= n_aps) {
+            return Err(pos.error(format!("AP index {i} out of range ({n_aps} APs declared)")));
+        }
+        if let Some(n) = self.h.states {
+            if let Some(&(s, pos)) = self.h.starts.iter().find(|p| p.0 >= n) {
+                return Err(pos.error(format!("unknown start state {s} (States: {n})")));
+            }
+        }
+        Ok(())
+    }
+
+    fn header_item(&mut self, name: &str, pos: Pos) -> Result<(), HoaError> {
+        const ONCE: [&str; 7] = [
+            "HOA",
+            "States",
+            "AP",
+            "Acceptance",
+            "acc-name",
+            "name",
+            "tool",
+        ];
+        if ONCE.contains(&name) && !self.h.seen.insert(name.to_string()) {
+            return Err(pos.error(format!("duplicate '{name}:' header")));
+        }
+        match name {
+            "States" => self.h.states = Some(self.expect_int("a number of states")?.0),
+            "Start" => {
+                let (s, spos) = self.expect_int("a start state")?;
+                if *self.peek()? == Tok::And {
+                    let t = self.bump()?;
+                    return Err(t.pos.error(
+                        "alternating automata are not supported (conjunction of start states)",
+                    ));
+                }
+                if !self.h.starts.iter().any(|p| p.0 == s) {
+                    self.h.starts.push((s, spos));
+                }
+            }
+            "AP" => self.ap_header()?,
+            "Alias" => {
+                let t = self.bump()?;
+                let Tok::AName(a) = t.tok else {
+                    return Err(found(&t, "an alias name '@...'"));
+                };
+                if self.h.aliases.contains_key(&a) {
+                    return Err(t.pos.error(format!("alias '@{a}' is already defined")));
+                }
+                let d = self.label_or(0)?;
+                self.h.aliases.insert(a, d);
+            }
+            "Acceptance" => {
+                let (k, kpos) = self.expect_int("a number of acceptance sets")?;
+                if k > MAX_SETS {
+                    return Err(kpos.error(format!("more than {MAX_SETS} acceptance sets")));
+                }
+                let c = self.acc_or(k, 0, &mut 0)?;
+                self.h.acceptance = Some((k, c));
+            }
+            "acc-name" => {
+                let t = self.bump()?;
+                let Tok::Ident(first) = t.tok else {
+                    return Err(found(&t, "an acceptance name"));
+                };
+                let mut words = vec![first];
+                while let Tok::Ident(_) | Tok::Int(_) | Tok::Bool(_) = self.peek()? {
+                    words.push(match self.bump()?.tok {
+                        Tok::Ident(s) => s,
+                        Tok::Int(i) => i.to_string(),
+                        Tok::Bool(b) => (if b { "t" } else { "f" }).to_string(),
+                        _ => String::new(),
+                    });
+                }
+                self.h.acc_name = Some(words.join(" "));
+            }
+            "name" => self.h.name = Some(self.expect_string("a name string")?),
+            "tool" => {
+                self.expect_string("a tool name string")?;
+                if let Tok::Str(_) = self.peek()? {
+                    self.bump()?;
+                }
+            }
+            // properties:, controllable-AP: and unknown items: HOA says properties are
+            // redundant; unknown items cannot be acted upon anyway.
+            _ => {
+                while let Tok::Bool(_) | Tok::Int(_) | Tok::Str(_) | Tok::Ident(_) = self.peek()? {
+                    self.bump()?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn ap_header(&mut self) -> Result<(), HoaError> {
+        let (n, npos) = self.expect_int("a number of APs")?;
+        let mut names: Vec<String> = Vec::new();
+        let mut seen: HashSet<String> = HashSet::new();
+        while let Tok::Str(_) = self.peek()? {
+            let t = self.bump()?;
+            let Tok::Str(s) = t.tok else { break };
+            if names.len() >= n as usize {
+                return Err(t
+                    .pos
+                    .error(format!("'AP:' declares {n} APs but lists more names")));
+            }
+            if !seen.insert(s.clone()) {
+                return Err(t.pos.error(format!("duplicate AP name \"{s}\"")));
+            }
+            names.push(s);
+        }
+        if names.len() < n as usize {
+            let t = self.peek_token()?;
+            let msg = format!("'AP:' declares {n} APs but lists {} names", names.len());
+            return Err(t.pos.error(msg));
+        }
+        let ordinary = names.len() - usize::from(names.iter().any(|s| s == EPSILON_AP));
+        if ordinary > MAX_APS {
+            return Err(npos.error(format!("more than {MAX_APS} APs are not supported")));
+        }
+        self.h.aps = Some(names);
+        Ok(())
+    }
+
+    fn nest(depth: usize, pos: Pos) -> Result<usize, HoaError> {
+        if depth >= MAX_NESTING {
+            Err(pos.error(format!(
+                "expression nested more than {MAX_NESTING} levels deep"
+            )))
+        } else {
+            Ok(depth + 1)
+        }
+    }
+
+    pub(super) fn label_or(&mut self, depth: usize) -> Result<Dnf, HoaError> {
+        let mut acc = self.label_and(depth)?;
+        while *self.peek()? == Tok::Or {
+            let op = self.bump()?.pos;
+            let rhs = self.label_and(depth)?;
+            acc = label::or(acc, rhs).map_err(|m| op.error(m))?;
+        }
+        Ok(acc)
+    }
+
+    fn label_and(&mut self, depth: usize) -> Result<Dnf, HoaError> {
+        let mut acc = self.label_atom(depth)?;
+        while *self.peek()? == Tok::And {
+            let op = self.bump()?.pos;
+            let rhs = self.label_atom(depth)?;
+            acc = label::and(&acc, &rhs).map_err(|m| op.error(m))?;
+        }
+        Ok(acc)
+    }
+
+    fn label_atom(&mut self, depth: usize) -> Result<Dnf, HoaError> {
+        let t = self.bump()?;
+        match t.tok {
+            Tok::Not => {
+                let x = self.label_atom(Self::nest(depth, t.pos)?)?;
+                label::not(&x).map_err(|m| t.pos.error(m))
+            }
+            Tok::LParen => {
+                let x = self.label_or(Self::nest(depth, t.pos)?)?;
+                self.expect(Tok::RParen)?;
+                Ok(x)
+            }
+            Tok::Bool(b) => Ok(if b { label::tt() } else { Vec::new() }),
+            Tok::Int(i) => {
+                self.check_ap(i, t.pos)?;
+                Ok(label::literal(i, true))
+            }
+            Tok::AName(ref a) => match self.h.aliases.get(a) {
+                Some(d) => Ok(d.clone()),
+                None => Err(t.pos.error(format!("undefined alias '@{a}'"))),
+            },
+            _ => Err(found(&t, "a label expression")),
+        }
+    }
+
+    fn check_ap(&mut self, i: u32, pos: Pos) -> Result<(), HoaError> {
+        match &self.h.aps {
+            Some(names) if i as usize >= names.len() => Err(pos.error(format!(
+                "AP index {i} out of range ({} APs declared)",
+                names.len()
+            ))),
+            Some(_) => Ok(()),
+            // Alias before AP: the label is built now, the range is checked after the header.
+            None if i as usize > MAX_APS => Err(pos.error(format!("AP index {i} out of range"))),
+            None => {
+                self.h.pending_aps.push((i, pos));
+                Ok(())
+            }
+        }
+    }
+
+    fn acc_or(&mut self, sets: u32, depth: usize, atoms: &mut usize) -> Result<AccCond, HoaError> {
+        let mut acc = self.acc_and(sets, depth, atoms)?;
+        while *self.peek()? == Tok::Or {
+            self.bump()?;
+            let rhs = self.acc_and(sets, depth, atoms)?;
+            acc = AccCond::Or(Box::new(acc), Box::new(rhs));
+        }
+        Ok(acc)
+    }
+
+    fn acc_and(&mut self, sets: u32, depth: usize, atoms: &mut usize) -> Result<AccCond, HoaError> {
+        let mut acc = self.acc_atom(sets, depth, atoms)?;
+        while *self.peek()? == Tok::And {
+            self.bump()?;
+            let rhs = self.acc_atom(sets, depth, atoms)?;
+            acc = AccCond::And(Box::new(acc), Box::new(rhs));
+        }
+        Ok(acc)
+    }
+
+    fn acc_atom(
+        &mut self,
+        sets: u32,
+        depth: usize,
+        atoms: &mut usize,
+    ) -> Result<AccCond, HoaError> {
+        let t = self.bump()?;
+        *atoms += 1;
+        if *atoms > MAX_ACC_ATOMS {
+            return Err(t.pos.error(format!(
+                "acceptance condition larger than {MAX_ACC_ATOMS} atoms"
+            )));
+        }
+        match t.tok {
+            Tok::Bool(b) => Ok(if b { AccCond::True } else { AccCond::False }),
+            Tok::LParen => {
+                let c = self.acc_or(sets, Self::nest(depth, t.pos)?, atoms)?;
+                self.expect(Tok::RParen)?;
+                Ok(c)
+            }
+            Tok::Ident(ref f) if f == "Inf" || f == "Fin" => {
+                self.expect(Tok::LParen)?;
+                if *self.peek()? == Tok::Not {
+                    let n = self.bump()?;
+                    let msg = format!("{f}(!x) (complemented acceptance set) is not supported");
+                    return Err(n.pos.error(msg));
+                }
+                let (i, ipos) = self.expect_int("an acceptance set number")?;
+                if i >= sets {
+                    let msg = format!("acceptance set {i} out of range ({sets} sets declared)");
+                    return Err(ipos.error(msg));
+                }
+                self.expect(Tok::RParen)?;
+                Ok(if f == "Inf" {
+                    AccCond::Inf(i)
+                } else {
+                    AccCond::Fin(i)
+                })
+            }
+            Tok::Ident(ref f) => Err(t.pos.error(format!("unknown acceptance primitive '{f}'"))),
+            _ => Err(found(&t, "an acceptance condition")),
+        }
+    }
 }

@@ -2,13 +2,16 @@
 
 mod accepts;
 mod dot;
+mod hoa_body;
+mod hoa_label;
+mod hoa_lex;
 mod hoa_read;
 mod hoa_write;
 mod model;
 mod structure;
 
 pub use accepts::accepts_lasso;
-pub use dot::to_dot;
+pub use dot::{guard_to_string, to_dot};
 pub use hoa_read::{from_hoa, HoaError};
 pub use hoa_write::{to_hoa, EpsilonMode};
 pub use model::{AccCond, Automaton, Cube, Edge, Guard, State};

@@ -1,0 +1,215 @@
+//! The body of a HOA automaton: `State:` blocks with explicit, implicit or state labels,
+//! state- or transition-based marks, and ε-jumps through the `epsilon` AP.
+
+use std::collections::HashMap;
+
+use super::hoa_label::{self as label, Lowered};
+use super::hoa_lex::{Pos, Tok, Token};
+use super::hoa_read::{found, HoaError, Parser};
+use super::hoa_write::EPSILON_AP;
+use super::model::{AccCond, Automaton, Edge, State};
+
+/// Most states left without a `State:` block (kept as dead ends, as some tools omit sinks);
+/// bounds memory when `States:` is absurd.
+const MAX_UNDEFINED_STATES: usize = 1 << 16;
+
+/// What the body needs from the header.
+struct BodyCtx {
+    /// APs in the file, `epsilon` included.
+    file_aps: u32,
+    eps: Option<u32>,
+    num_sets: u32,
+    declared: Option<u32>,
+}
+
+impl Parser<'_> {
+    fn acc_sig(&mut self, sets: u32) -> Result<u64, HoaError> {
+        self.expect(Tok::LBrace)?;
+        let mut marks = 0u64;
+        loop {
+            let t = self.bump()?;
+            match t.tok {
+                Tok::RBrace => return Ok(marks),
+                Tok::Int(i) if i < sets => marks |= 1u64 << (i & 63),
+                Tok::Int(i) => {
+                    let msg = format!("acceptance set {i} out of range ({sets} sets declared)");
+                    return Err(t.pos.error(msg));
+                }
+                _ => return Err(found(&t, "an acceptance set number or '}'")),
+            }
+        }
+    }
+
+    /// The body after `--BODY--`, and the finished automaton.
+    pub(super) fn body(mut self) -> Result<Automaton, HoaError> {
+        let file_aps = self.h.aps.clone().unwrap_or_default();
+        let (num_sets, acceptance) = self.h.acceptance.take().unwrap_or((0, AccCond::True));
+        let ctx = BodyCtx {
+            file_aps: file_aps.len() as u32,
+            eps: file_aps
+                .iter()
+                .position(|a| a == EPSILON_AP)
+                .map(|i| i as u32),
+            num_sets,
+            declared: self.h.states,
+        };
+        let mut defs: HashMap<u32, State> = HashMap::new();
+        let mut max_id: Option<u32> = self.h.starts.iter().map(|p| p.0).max();
+        let end = loop {
+            let t = self.bump()?;
+            match t.tok {
+                Tok::End => break t.pos,
+                Tok::HeaderName(ref n) if n == "State" => {
+                    self.state(&ctx, &mut defs, &mut max_id)?
+                }
+                _ => return Err(found(&t, "'State:' or '--END--'")),
+            }
+        };
+        let n = match ctx.declared {
+            Some(n) => n as usize,
+            None => max_id.map_or(0, |m| m as usize + 1),
+        };
+        if n.saturating_sub(defs.len()) > MAX_UNDEFINED_STATES {
+            let msg = format!("{n} states but only {} defined by 'State:'", defs.len());
+            return Err(end.error(msg));
+        }
+        let states = (0..n as u32)
+            .map(|q| defs.remove(&q).unwrap_or_default())
+            .collect();
+        Ok(Automaton {
+            aps: file_aps.into_iter().filter(|a| a != EPSILON_AP).collect(),
+            states,
+            initial: self.h.starts.iter().map(|p| p.0).collect(),
+            num_sets,
+            acceptance,
+            acc_name: self.h.acc_name.take(),
+            name: self.h.name.take(),
+        })
+    }
+
+    fn check_state(
+        ctx: &BodyCtx,
+        q: u32,
+        pos: Pos,
+        max_id: &mut Option<u32>,
+    ) -> Result<(), HoaError> {
+        if let Some(n) = ctx.declared {
+            if q >= n {
+                return Err(pos.error(format!("unknown state {q} (States: {n})")));
+            }
+        }
+        *max_id = Some(max_id.map_or(q, |m| m.max(q)));
+        Ok(())
+    }
+
+    /// One `State:` block, the `State:` token already read.
+    fn state(
+        &mut self,
+        ctx: &BodyCtx,
+        defs: &mut HashMap<u32, State>,
+        max_id: &mut Option<u32>,
+    ) -> Result<(), HoaError> {
+        let state_label = if *self.peek()? == Tok::LBracket {
+            self.bump()?;
+            let d = self.label_or(0)?;
+            self.expect(Tok::RBracket)?;
+            Some(d)
+        } else {
+            None
+        };
+        let (id, idpos) = self.expect_int("a state number")?;
+        Self::check_state(ctx, id, idpos, max_id)?;
+        if defs.contains_key(&id) {
+            return Err(idpos.error(format!("state {id} is defined twice")));
+        }
+        let mut st = State::default();
+        if let Tok::Str(_) = self.peek()? {
+            if let Tok::Str(s) = self.bump()?.tok {
+                st.name = Some(s);
+            }
+        }
+        let state_marks = if *self.peek()? == Tok::LBrace {
+            self.acc_sig(ctx.num_sets)?
+        } else {
+            0
+        };
+        let letters = 1u128.checked_shl(ctx.file_aps).unwrap_or(u128::MAX);
+        let (mut explicit, mut implicit) = (0usize, 0u128);
+        loop {
+            let (pos, labelled) = match self.peek_token()? {
+                Token {
+                    tok: Tok::LBracket,
+                    pos,
+                } => (*pos, true),
+                Token {
+                    tok: Tok::Int(_),
+                    pos,
+                } => (*pos, false),
+                _ => break,
+            };
+            let dnf = if labelled {
+                if state_label.is_some() {
+                    return Err(pos.error("edge label in a state that has a label"));
+                }
+                if implicit > 0 {
+                    return Err(pos.error("labelled edge after implicitly labelled ones"));
+                }
+                self.bump()?;
+                let d = self.label_or(0)?;
+                self.expect(Tok::RBracket)?;
+                explicit += 1;
+                d
+            } else if let Some(l) = &state_label {
+                l.clone()
+            } else {
+                if explicit > 0 {
+                    return Err(pos.error("unlabelled edge in a state with labelled edges"));
+                }
+                if implicit >= letters {
+                    let msg = format!("more implicitly labelled edges than the {letters} letters");
+                    return Err(pos.error(msg));
+                }
+                implicit += 1;
+                label::letter(ctx.file_aps, implicit - 1)
+            };
+            let (target, tpos) = self.expect_int("a destination state")?;
+            Self::check_state(ctx, target, tpos, max_id)?;
+            if *self.peek()? == Tok::And {
+                let t = self.bump()?;
+                return Err(t.pos.error(
+                    "alternating automata are not supported (conjunction of destinations)",
+                ));
+            }
+            let marks = if *self.peek()? == Tok::LBrace {
+                self.acc_sig(ctx.num_sets)?
+            } else {
+                0
+            };
+            let marks = marks | state_marks;
+            match label::lower(&dnf, ctx.eps) {
+                Lowered::Epsilon if marks != 0 => {
+                    return Err(pos
+                        .error("an ε-edge (labelled by 'epsilon') cannot carry acceptance marks"));
+                }
+                Lowered::Epsilon => {
+                    if !st.epsilon.contains(&target) {
+                        st.epsilon.push(target);
+                    }
+                }
+                Lowered::Letters(guard) if guard.is_false() => {}
+                Lowered::Letters(guard) => st.edges.push(Edge {
+                    target,
+                    guard,
+                    marks,
+                }),
+            }
+        }
+        if implicit > 0 && implicit != letters {
+            let msg =
+                format!("state {id} has {implicit} implicitly labelled edges, expected {letters}");
+            return Err(idpos.error(msg));
+        }
+        defs.insert(id, st);
+        Ok(())
+    }
+}
