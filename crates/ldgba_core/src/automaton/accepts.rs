@@ -23,7 +23,7 @@ pub fn accepts_lasso(aut: &Automaton, prefix: &[u64], cycle: &[u64]) -> bool {
     };
     let id = |q: usize, p: usize| q * len + p;
     // Product edges: (target node, marks).
-    let mut succ: Vec<Vec<(usize, u64)>> = vec![Vec::new(); n * len];
+    let mut succ: Vec<Vec<(usize, u64, bool)>> = vec![Vec::new(); n * len];
     let mut seen = vec![false; n * len];
     let mut stack: Vec<usize> = Vec::new();
     for &q in &aut.initial {
@@ -38,15 +38,15 @@ pub fn accepts_lasso(aut: &Automaton, prefix: &[u64], cycle: &[u64]) -> bool {
         let st = &aut.states[q];
         let mut out = Vec::new();
         for &t in &st.epsilon {
-            out.push((id(t as usize, p), 0));
+            out.push((id(t as usize, p), 0, false));
         }
         let l = letter(p);
         for e in &st.edges {
             if e.guard.matches(l) {
-                out.push((id(e.target as usize, next_pos(p)), e.marks));
+                out.push((id(e.target as usize, next_pos(p)), e.marks, true));
             }
         }
-        for &(w, _) in &out {
+        for &(w, _, _) in &out {
             if !seen[w] {
                 seen[w] = true;
                 stack.push(w);
@@ -54,26 +54,34 @@ pub fn accepts_lasso(aut: &Automaton, prefix: &[u64], cycle: &[u64]) -> bool {
         }
         succ[v] = out;
     }
-    // SCCs of the reachable product; an SCC counts when it is inside the cycle part and the
-    // union of marks on its internal edges satisfies the acceptance condition.
-    let comp = crate::automaton::sccs(n * len, |v| succ[v].iter().map(|e| e.0));
-    let mut inf = vec![0u64; n * len];
-    let mut nontrivial = vec![false; n * len];
-    for v in 0..n * len {
-        if !seen[v] {
-            continue;
-        }
-        for &(w, m) in &succ[v] {
-            if comp[v] == comp[w] {
-                inf[comp[v]] |= m;
-                nontrivial[comp[v]] = true;
+    // For each disjunct (Fin-sets, Inf-sets) of the acceptance condition: drop the edges
+    // carrying a Fin-set, and look for a reachable SCC inside the cycle part that reads at
+    // least one letter (ε-only cycles are not runs) and whose edges see every Inf-set.
+    let total = n * len;
+    aut.acceptance.to_dnf().into_iter().any(|(fin, inf)| {
+        let keep = |m: u64| m & fin == 0;
+        let comp = crate::automaton::structure::sccs(total, |v| {
+            succ[v]
+                .iter()
+                .filter(|e| keep(e.1))
+                .map(|e| e.0)
+                .collect::<Vec<_>>()
+        });
+        let mut seen_marks = vec![0u64; total];
+        let mut reads = vec![false; total];
+        for v in 0..total {
+            if !seen[v] {
+                continue;
+            }
+            for &(w, m, letter) in &succ[v] {
+                if keep(m) && comp[v] == comp[w] {
+                    seen_marks[comp[v]] |= m;
+                    reads[comp[v]] |= letter;
+                }
             }
         }
-    }
-    (0..n * len).any(|v| {
-        seen[v]
-            && v % len >= prefix.len()
-            && nontrivial[comp[v]]
-            && aut.acceptance.holds(inf[comp[v]])
+        (0..total).any(|v| {
+            seen[v] && v % len >= prefix.len() && reads[comp[v]] && seen_marks[comp[v]] & inf == inf
+        })
     })
 }

@@ -175,6 +175,32 @@ impl AccCond {
         }
     }
 
+    /// Disjunctive normal form as `(fin, inf)` mask pairs: the condition holds iff for some
+    /// pair no set of `fin` and every set of `inf` is seen infinitely often.
+    pub fn to_dnf(&self) -> Vec<(u64, u64)> {
+        match self {
+            AccCond::True => vec![(0, 0)],
+            AccCond::False => vec![],
+            AccCond::Inf(i) => vec![(0, 1u64 << i)],
+            AccCond::Fin(i) => vec![(1u64 << i, 0)],
+            AccCond::Or(a, b) => {
+                let mut v = a.to_dnf();
+                v.extend(b.to_dnf());
+                v
+            }
+            AccCond::And(a, b) => {
+                let (x, y) = (a.to_dnf(), b.to_dnf());
+                let mut v = Vec::with_capacity(x.len() * y.len());
+                for &(f1, i1) in &x {
+                    for &(f2, i2) in &y {
+                        v.push((f1 | f2, i1 | i2));
+                    }
+                }
+                v
+            }
+        }
+    }
+
     /// Whether a set of marks seen infinitely often satisfies the condition.
     pub fn holds(&self, inf: u64) -> bool {
         match self {

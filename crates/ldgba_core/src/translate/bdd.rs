@@ -21,6 +21,9 @@ struct Node {
     hi: Ref,
 }
 
+/// Memo of the ISOP recursion: cover function and its cubes per (lower, upper) bound.
+type IsopMemo = FxHashMap<(Ref, Ref), (Ref, Vec<(u64, u64)>)>;
+
 /// The node store with its unique table and operation caches.
 pub struct Bdd {
     nodes: Vec<Node>,
@@ -55,16 +58,6 @@ impl Bdd {
         }
     }
 
-    /// Number of nodes allocated (a proxy for memory use).
-    pub fn len(&self) -> usize {
-        self.nodes.len()
-    }
-
-    /// Always false: the terminals exist from the start.
-    pub fn is_empty(&self) -> bool {
-        false
-    }
-
     /// Top variable of a non-terminal node (`u32::MAX` for terminals).
     #[inline]
     pub fn var(&self, f: Ref) -> u32 {
@@ -81,12 +74,6 @@ impl Bdd {
     #[inline]
     pub fn hi(&self, f: Ref) -> Ref {
         self.nodes[f as usize].hi
-    }
-
-    /// Whether `f` is a terminal.
-    #[inline]
-    pub fn is_const(&self, f: Ref) -> bool {
-        f <= TRUE
     }
 
     fn mk(&mut self, var: u32, lo: Ref, hi: Ref) -> Ref {
@@ -215,29 +202,6 @@ impl Bdd {
         r
     }
 
-    /// Simultaneous substitution of variables by functions (`map(v) = None` keeps `v`).
-    pub fn compose<F>(&mut self, f: Ref, map: &mut F, memo: &mut FxHashMap<Ref, Ref>) -> Ref
-    where
-        F: FnMut(&mut Bdd, u32) -> Option<Ref>,
-    {
-        if f <= TRUE {
-            return f;
-        }
-        if let Some(&r) = memo.get(&f) {
-            return r;
-        }
-        let n = self.nodes[f as usize];
-        let lo = self.compose(n.lo, map, memo);
-        let hi = self.compose(n.hi, map, memo);
-        let c = match map(self, n.var) {
-            Some(g) => g,
-            None => self.ithvar(n.var),
-        };
-        let r = self.ite(c, hi, lo);
-        memo.insert(f, r);
-        r
-    }
-
     /// Variables the function depends on, sorted.
     pub fn support(&self, f: Ref) -> Vec<u32> {
         let mut seen = rustc_hash::FxHashSet::default();
@@ -257,21 +221,6 @@ impl Bdd {
         v
     }
 
-    /// The conjunction of literals given as `(var, value)` pairs.
-    pub fn cube(&mut self, lits: &[(u32, bool)]) -> Ref {
-        let mut sorted = lits.to_vec();
-        sorted.sort_unstable_by(|a, b| b.0.cmp(&a.0));
-        let mut r = TRUE;
-        for (v, val) in sorted {
-            r = if val {
-                self.mk(v, FALSE, r)
-            } else {
-                self.mk(v, r, FALSE)
-            };
-        }
-        r
-    }
-
     /// Irredundant sum of products of `f` (Minato–Morreale), as `(care, value)` bitmasks over
     /// variables `0..64`.
     pub fn isop(&mut self, f: Ref) -> Vec<(u64, u64)> {
@@ -279,12 +228,7 @@ impl Bdd {
         self.isop_rec(f, f, &mut memo).1
     }
 
-    fn isop_rec(
-        &mut self,
-        l: Ref,
-        u: Ref,
-        memo: &mut FxHashMap<(Ref, Ref), (Ref, Vec<(u64, u64)>)>,
-    ) -> (Ref, Vec<(u64, u64)>) {
+    fn isop_rec(&mut self, l: Ref, u: Ref, memo: &mut IsopMemo) -> (Ref, Vec<(u64, u64)>) {
         if l == FALSE {
             return (FALSE, vec![]);
         }
@@ -324,12 +268,6 @@ impl Bdd {
         memo.insert((l, u), (res, cover.clone()));
         (res, cover)
     }
-
-    /// Whether `a` implies `b`.
-    pub fn implies(&mut self, a: Ref, b: Ref) -> bool {
-        let nb = self.not(b);
-        self.and(a, nb) == FALSE
-    }
 }
 
 #[cfg(test)]
@@ -351,31 +289,23 @@ mod tests {
         let nny = b.not(y);
         let dm = b.or(nx, nny);
         assert_eq!(nxy, dm);
-        assert!(b.implies(xy, x));
-        assert!(!b.implies(x, xy));
+        assert_eq!(b.ite(x, y, FALSE), xy);
     }
 
     #[test]
-    fn compose_and_isop() {
+    fn isop_covers_exactly() {
         let mut b = Bdd::new();
         let x = b.ithvar(0);
-        let z = b.ithvar(2);
-        let f = b.or(x, z);
         let y = b.ithvar(1);
+        let z = b.ithvar(2);
         let ny = b.not(y);
-        let mut memo = FxHashMap::default();
-        let g = b.compose(
-            f,
-            &mut |_, v| if v == 2 { Some(ny) } else { None },
-            &mut memo,
-        );
-        let expect = b.or(x, ny);
-        assert_eq!(g, expect);
+        let xz = b.and(x, z);
+        let g = b.or(xz, ny);
         let cover = b.isop(g);
         assert_eq!(cover.len(), 2);
         for letter in 0..8u64 {
             let in_cover = cover.iter().any(|&(c, v)| (letter ^ v) & c == 0);
-            let truth = letter & 1 == 1 || letter & 2 == 0;
+            let truth = (letter & 1 == 1 && letter & 4 == 4) || letter & 2 == 0;
             assert_eq!(in_cover, truth);
         }
     }

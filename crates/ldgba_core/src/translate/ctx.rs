@@ -376,11 +376,17 @@ impl<'a> Ctx<'a> {
                 self.arena.ff()
             }
             Node::Until(g, h) => {
-                let (g, h) = (self.rewrite_nu(g, xs, gfalse, memo), self.rewrite_nu(h, xs, gfalse, memo));
+                let (g, h) = (
+                    self.rewrite_nu(g, xs, gfalse, memo),
+                    self.rewrite_nu(h, xs, gfalse, memo),
+                );
                 self.arena.weak_until(g, h)
             }
             Node::StrongRelease(g, h) => {
-                let (g, h) = (self.rewrite_nu(g, xs, gfalse, memo), self.rewrite_nu(h, xs, gfalse, memo));
+                let (g, h) = (
+                    self.rewrite_nu(g, xs, gfalse, memo),
+                    self.rewrite_nu(h, xs, gfalse, memo),
+                );
                 self.arena.release(g, h)
             }
             _ => {

@@ -118,7 +118,10 @@ pub fn translate_formula(
         } else {
             reduce::prune_useless(&mut raw);
         }
-        if best.as_ref().is_none_or(|b| raw.states.len() < b.states.len()) {
+        if best
+            .as_ref()
+            .is_none_or(|b| raw.states.len() < b.states.len())
+        {
             best = Some(raw);
         }
     }

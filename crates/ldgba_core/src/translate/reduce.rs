@@ -269,14 +269,13 @@ fn delayable(raw: &Raw, bdd: &mut Bdd, incl: &mut Inclusion, q: u32, p: u32) -> 
 fn redirect_initial(raw: &mut Raw, bdd: &mut Bdd, incl: &mut Inclusion) {
     let n = raw.states.len();
     let mut replaced: Vec<u32> = (0..n as u32).collect();
-    for q in 0..n {
+    for (q, slot) in replaced.iter_mut().enumerate() {
         if raw.states[q].det {
             continue;
         }
-        let cands = raw.states[q].eps.clone();
-        for p in cands {
+        for &p in &raw.states[q].eps {
             if covers(raw, bdd, incl, q as u32, p) {
-                replaced[q] = p;
+                *slot = p;
                 break;
             }
         }
@@ -426,8 +425,8 @@ fn bisimulation(raw: &mut Raw, bdd: &mut Bdd) {
     }
     // Quotient: the first state of each class represents it.
     let mut rep: FxHashMap<u32, usize> = FxHashMap::default();
-    for v in 0..n {
-        rep.entry(class[v]).or_insert(v);
+    for (v, &c) in class.iter().enumerate() {
+        rep.entry(c).or_insert(v);
     }
     let mut new_states = Vec::with_capacity(count);
     let mut order: Vec<u32> = rep.keys().copied().collect();
