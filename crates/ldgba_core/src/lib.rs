@@ -3,6 +3,7 @@
 
 pub mod automaton;
 pub mod ltl;
+pub mod mdp;
 pub mod translate;
 
 pub use automaton::{AccCond, Automaton, Cube, Edge, Guard, State};
