@@ -1,9 +1,12 @@
 //! ldgba_core: LTL → limit-deterministic generalized Büchi automata, and (later) learning
 //! policies under soft LTL constraints on probabilistic labeled MDPs. Pure Rust, no Python.
 
+pub mod analysis;
 pub mod automaton;
+pub mod learn;
 pub mod ltl;
 pub mod mdp;
+pub mod product;
 pub mod translate;
 
 pub use automaton::{AccCond, Automaton, Cube, Edge, Guard, State};

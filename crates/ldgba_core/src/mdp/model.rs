@@ -48,7 +48,11 @@ impl Mdp {
 
     /// Number of stored transitions.
     pub fn num_transitions(&self) -> usize {
-        self.choices.iter().flatten().map(|c| c.transitions.len()).sum()
+        self.choices
+            .iter()
+            .flatten()
+            .map(|c| c.transitions.len())
+            .sum()
     }
 
     /// Index of an AP name.

@@ -1,0 +1,283 @@
+//! Tabular Q-learning on the product (paper Alg. 3) with the discount of the taken move.
+//!
+//! The loop does no allocation, hashing or dynamic dispatch per step: the product is flat
+//! arrays, the Q-table and visit counts are indexed by row offsets, and α comes from a table.
+
+use super::schedule::{Exploration, LearningRate};
+use crate::product::{Product, ProductMode};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use std::sync::Arc;
+
+/// Hyper-parameters of a training run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainConfig {
+    /// Number of episodes.
+    pub episodes: u64,
+    /// Episode length τ.
+    pub horizon: u32,
+    /// Exploration schedule ε_k.
+    pub exploration: Exploration,
+    /// Learning-rate schedule α(N).
+    pub learning_rate: LearningRate,
+    /// Start each episode in a uniformly random MDP state (the paper's choice).
+    pub random_start: bool,
+    /// Probability that an exploratory action is drawn among the zero-cost actions only.
+    pub zero_cost_exploration: f64,
+    /// Seed of the run's random stream.
+    pub seed: u64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            episodes: 10_000,
+            horizon: 100,
+            exploration: Exploration::Linear {
+                start: 1.0,
+                end: 0.05,
+                fraction: 0.5,
+            },
+            learning_rate: LearningRate::Polynomial(0.6),
+            random_start: true,
+            zero_cost_exploration: 0.0,
+            seed: 0,
+        }
+    }
+}
+
+impl TrainConfig {
+    /// The paper's schedules: ε_k = 1/k, α = 1/N, random starts.
+    pub fn paper(episodes: u64, horizon: u32, seed: u64) -> TrainConfig {
+        TrainConfig {
+            episodes,
+            horizon,
+            exploration: Exploration::Inverse,
+            learning_rate: LearningRate::Inverse,
+            random_start: true,
+            zero_cost_exploration: 0.0,
+            seed,
+        }
+    }
+
+    /// Check the parameters.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.horizon == 0 {
+            return Err("horizon must be at least 1".into());
+        }
+        if !(0.0..=1.0).contains(&self.zero_cost_exploration) {
+            return Err(format!(
+                "zero_cost_exploration must be in [0, 1], got {}",
+                self.zero_cost_exploration
+            ));
+        }
+        self.exploration.validate()?;
+        self.learning_rate.validate()
+    }
+}
+
+/// Per-episode statistics for learning curves.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EpisodeStats {
+    /// Sum of rewards.
+    pub ret: Vec<f64>,
+    /// Number of earning (accepting) moves.
+    pub accepting: Vec<u32>,
+    /// Sum of violation costs.
+    pub violation: Vec<f64>,
+    /// Number of completed frontier rounds.
+    pub rounds: Vec<u32>,
+}
+
+const ALPHA_TABLE: usize = 1 << 16;
+
+/// A Q-learning run in progress; `run` continues it, so training can go in chunks.
+#[derive(Clone, Debug)]
+pub struct Trainer {
+    product: Arc<Product>,
+    cfg: TrainConfig,
+    q: Vec<f64>,
+    visits: Vec<u32>,
+    alpha: Vec<f64>,
+    rng: Pcg64Mcg,
+    episode: u64,
+    steps: u64,
+    stats: EpisodeStats,
+}
+
+impl Trainer {
+    /// A fresh run with Q = 0.
+    pub fn new(product: Arc<Product>, cfg: TrainConfig) -> Result<Trainer, String> {
+        cfg.validate()?;
+        let n = product.num_pairs();
+        let alpha = (0..ALPHA_TABLE)
+            .map(|i| cfg.learning_rate.at((i as u32).max(1)))
+            .collect();
+        Ok(Trainer {
+            rng: Pcg64Mcg::seed_from_u64(cfg.seed),
+            q: vec![0.0; n],
+            visits: vec![0; n],
+            alpha,
+            product,
+            cfg,
+            episode: 0,
+            steps: 0,
+            stats: EpisodeStats::default(),
+        })
+    }
+
+    /// The product being learned on.
+    pub fn product(&self) -> &Arc<Product> {
+        &self.product
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &TrainConfig {
+        &self.cfg
+    }
+
+    /// Q-values, indexed by `product.row(x).0 + u`.
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Visit counts N(x, u).
+    pub fn visits(&self) -> &[u32] {
+        &self.visits
+    }
+
+    /// Episodes completed so far.
+    pub fn episodes_done(&self) -> u64 {
+        self.episode
+    }
+
+    /// Steps taken so far.
+    pub fn steps_done(&self) -> u64 {
+        self.steps
+    }
+
+    /// Whether all configured episodes have run.
+    pub fn finished(&self) -> bool {
+        self.episode >= self.cfg.episodes
+    }
+
+    /// Statistics of the completed episodes.
+    pub fn stats(&self) -> &EpisodeStats {
+        &self.stats
+    }
+
+    /// Run up to `max_episodes` more episodes (stopping at the configured total); returns
+    /// the number run.
+    pub fn run(&mut self, max_episodes: u64) -> u64 {
+        let todo = max_episodes.min(self.cfg.episodes.saturating_sub(self.episode));
+        for _ in 0..todo {
+            self.episode_once();
+        }
+        todo
+    }
+
+    fn episode_once(&mut self) {
+        let p = &*self.product;
+        let eps = self.cfg.exploration.at(self.episode, self.cfg.episodes);
+        let standard = p.mode == ProductMode::Standard;
+        let mut x = p.sample_start(&mut self.rng, self.cfg.random_start);
+        let (mut ret, mut acc, mut viol, mut rounds) = (0.0, 0u32, 0.0, 0u32);
+        for _ in 0..self.cfg.horizon {
+            let (off, len) = p.row(x);
+            if len == 0 || (standard && p.is_sink(x)) {
+                break;
+            }
+            let u = if self.rng.random::<f64>() < eps {
+                explore(p, x, len, self.cfg.zero_cost_exploration, &mut self.rng)
+            } else {
+                argmax(p, x, &self.q[off..off + len], standard, &mut self.rng)
+            };
+            let st = p.step(x, u, &mut self.rng);
+            let next_value = max_value(p, st.next, &self.q, standard);
+            let i = off + u as usize;
+            let n = self.visits[i].saturating_add(1);
+            self.visits[i] = n;
+            let a = match self.alpha.get(n as usize) {
+                Some(&a) => a,
+                None => self.cfg.learning_rate.at(n),
+            };
+            let target = st.reward + st.discount * next_value;
+            self.q[i] += a * (target - self.q[i]);
+            ret += st.reward;
+            acc += st.earned as u32;
+            viol += st.cost as f64;
+            rounds += st.round as u32;
+            self.steps += 1;
+            x = st.next;
+        }
+        self.stats.ret.push(ret);
+        self.stats.accepting.push(acc);
+        self.stats.violation.push(viol);
+        self.stats.rounds.push(rounds);
+        self.episode += 1;
+    }
+}
+
+/// A uniformly random allowed action, drawn among zero-cost ones with probability `zero`.
+#[inline]
+fn explore<R: Rng>(p: &Product, x: u32, len: usize, zero: f64, rng: &mut R) -> u32 {
+    let only_free = zero > 0.0 && rng.random::<f64>() < zero;
+    if only_free || p.mode == ProductMode::Standard {
+        // Reservoir sampling over the zero-cost actions avoids a temporary list.
+        let mut chosen = None;
+        let mut seen = 0u32;
+        for u in 0..len as u32 {
+            if p.action_cost(x, u) == 0 {
+                seen += 1;
+                if rng.random_range(0..seen) == 0 {
+                    chosen = Some(u);
+                }
+            }
+        }
+        if let Some(u) = chosen {
+            return u;
+        }
+    }
+    rng.random_range(0..len as u32)
+}
+
+/// Greedy action with ties broken uniformly at random.
+#[inline]
+pub(crate) fn argmax<R: Rng>(p: &Product, x: u32, row: &[f64], standard: bool, rng: &mut R) -> u32 {
+    let mut best = f64::NEG_INFINITY;
+    let mut arg = 0u32;
+    let mut ties = 0u32;
+    for (u, &v) in row.iter().enumerate() {
+        if standard && !p.allowed(x, u as u32) {
+            continue;
+        }
+        if v > best {
+            best = v;
+            arg = u as u32;
+            ties = 1;
+        } else if v == best {
+            ties += 1;
+            if rng.random_range(0..ties) == 0 {
+                arg = u as u32;
+            }
+        }
+    }
+    arg
+}
+
+/// max_u Q(x, u) over allowed actions; 0 for a sink.
+#[inline]
+pub(crate) fn max_value(p: &Product, x: u32, q: &[f64], standard: bool) -> f64 {
+    let (off, len) = p.row(x);
+    let mut best = f64::NEG_INFINITY;
+    for (u, &v) in q[off..off + len].iter().enumerate() {
+        if (!standard || p.allowed(x, u as u32)) && v > best {
+            best = v;
+        }
+    }
+    if best == f64::NEG_INFINITY {
+        0.0
+    } else {
+        best
+    }
+}

@@ -1,0 +1,313 @@
+//! The relaxed product of a labeled MDP and an LDGBA with the E-LDGBA frontier (SPEC §6),
+//! compiled into flat arrays so that a training step does no hashing or allocation.
+//!
+//! A product state is `(s, l, q, T)`; it is numbered densely as
+//! `((sl · |Q|) + q) · n_T + t` where `sl` enumerates the (state, label) pairs of the MDP and
+//! `t` the frontier values. Its actions are the pairs (MDP action, automaton move), then the
+//! automaton's ε-jumps.
+
+use super::config::{ProductMode, RewardConfig};
+use crate::automaton::Automaton;
+use crate::mdp::Mdp;
+
+/// Why a product cannot be built.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ProductError {
+    /// The automaton mentions an AP the MDP does not label.
+    #[error("atomic proposition '{name}' of the task is not an AP of the MDP (known: {known})")]
+    UnknownAp {
+        /// The missing AP.
+        name: String,
+        /// The MDP's APs, comma separated.
+        known: String,
+    },
+    /// The automaton is not generalized Büchi or has no start state.
+    #[error("automaton unsuitable for the product: {0}")]
+    Automaton(String),
+    /// Reward parameters out of range.
+    #[error("invalid reward parameters: {0}")]
+    Reward(String),
+    /// The product would need too much memory.
+    #[error("product too large: {states} states and {actions} state-action pairs exceed the limit of {limit}")]
+    TooLarge {
+        /// Number of product states.
+        states: u64,
+        /// Number of state-action pairs.
+        actions: u64,
+        /// The configured limit on state-action pairs.
+        limit: u64,
+    },
+}
+
+/// Decoded parts of a product state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct StateParts {
+    /// MDP state.
+    pub s: u32,
+    /// Index of the current label in the state's label distribution.
+    pub label: u32,
+    /// Automaton state.
+    pub q: u32,
+    /// Frontier bitmask.
+    pub frontier: u64,
+}
+
+/// Result of one product step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    /// Next product state.
+    pub next: u32,
+    /// Reward of the move.
+    pub reward: f64,
+    /// Discount applied to the next state's value.
+    pub discount: f64,
+    /// Violation cost w(l, m).
+    pub cost: u32,
+    /// Whether the move showed a set still missing from the frontier.
+    pub earned: bool,
+    /// Whether the move completed a round (the frontier was reset).
+    pub round: bool,
+}
+
+/// The compiled product.
+#[derive(Clone, Debug)]
+pub struct Product {
+    /// Which product this is.
+    pub mode: ProductMode,
+    /// Reward parameters.
+    pub reward: RewardConfig,
+    pub(crate) n_q: u32,
+    pub(crate) n_t: u32,
+    pub(crate) all_sets: u64,
+    pub(crate) q0: u32,
+    pub(crate) s0: u32,
+    // MDP arrays.
+    pub(crate) act_start: Vec<u32>,
+    pub(crate) choice_action: Vec<u32>,
+    pub(crate) succ_start: Vec<u32>,
+    pub(crate) succ_state: Vec<u32>,
+    pub(crate) succ_cum: Vec<f64>,
+    pub(crate) lab_start: Vec<u32>,
+    pub(crate) lab_letter: Vec<u32>,
+    pub(crate) lab_cum: Vec<f64>,
+    pub(crate) sl_state: Vec<u32>,
+    // Automaton arrays.
+    pub(crate) move_start: Vec<u32>,
+    pub(crate) move_target: Vec<u32>,
+    pub(crate) move_marks: Vec<u64>,
+    pub(crate) eps_start: Vec<u32>,
+    pub(crate) eps_target: Vec<u32>,
+    /// Cost of move m of q under letter l at `cost_start[q] + l * nm(q) + m`.
+    pub(crate) cost_start: Vec<u32>,
+    pub(crate) cost: Vec<u8>,
+    /// Offset of the Q-row of (sl, q, t = 0); rows of one block have the same length.
+    pub(crate) block_start: Vec<u64>,
+    /// Names kept for tables and plots.
+    pub action_names: Vec<String>,
+    /// MDP state names.
+    pub state_names: Vec<String>,
+    /// MDP label sets as AP-name lists, per (state, label index).
+    pub label_aps: Vec<Vec<String>>,
+}
+
+/// Default cap on state-action pairs (about 1 GiB of f64 Q-values).
+pub const DEFAULT_MAX_PAIRS: u64 = 1 << 27;
+
+fn cumulative(probs: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut acc = 0.0;
+    let mut out: Vec<f64> = probs
+        .map(|p| {
+            acc += p;
+            acc
+        })
+        .collect();
+    // Guard against rounding: the last bucket always catches the draw.
+    if let Some(last) = out.last_mut() {
+        *last = f64::INFINITY;
+    }
+    out
+}
+
+impl Product {
+    /// Compile the product of a validated MDP and a generalized Büchi automaton.
+    pub fn new(
+        mdp: &Mdp,
+        aut: &Automaton,
+        mode: ProductMode,
+        reward: RewardConfig,
+        max_pairs: u64,
+    ) -> Result<Product, ProductError> {
+        reward.validate().map_err(ProductError::Reward)?;
+        if aut.acceptance.as_generalized_buchi().is_none() {
+            return Err(ProductError::Automaton(
+                "acceptance must be generalized Büchi (Inf(0)&...&Inf(k-1))".into(),
+            ));
+        }
+        let Some(&q0) = aut.initial.first() else {
+            return Err(ProductError::Automaton("no start state".into()));
+        };
+        if aut.initial.len() > 1 {
+            return Err(ProductError::Automaton(
+                "several start states; use one start state".into(),
+            ));
+        }
+        if aut.num_sets > 16 {
+            return Err(ProductError::Automaton(format!(
+                "{} acceptance sets; the frontier supports at most 16",
+                aut.num_sets
+            )));
+        }
+        // Letter bit of each automaton AP in terms of MDP APs.
+        let mut ap_map = Vec::with_capacity(aut.aps.len());
+        for name in &aut.aps {
+            match mdp.ap_index(name) {
+                Some(i) => ap_map.push(i),
+                None => {
+                    return Err(ProductError::UnknownAp {
+                        name: name.clone(),
+                        known: mdp.aps.join(", "),
+                    })
+                }
+            }
+        }
+        let to_letter = |label: u64| -> u64 {
+            ap_map
+                .iter()
+                .enumerate()
+                .filter(|(_, &m)| label >> m & 1 == 1)
+                .fold(0u64, |acc, (i, _)| acc | 1 << i)
+        };
+        let mut act_start = vec![0u32];
+        let mut choice_action = Vec::new();
+        let mut succ_start = vec![0u32];
+        let mut succ_state = Vec::new();
+        let mut succ_cum = Vec::new();
+        for choices in &mdp.choices {
+            for c in choices {
+                choice_action.push(c.action);
+                succ_state.extend(c.transitions.iter().map(|t| t.next));
+                succ_cum.extend(cumulative(c.transitions.iter().map(|t| t.prob)));
+                succ_start.push(succ_state.len() as u32);
+            }
+            act_start.push(choice_action.len() as u32);
+        }
+        let mut letters: Vec<u64> = Vec::new();
+        let mut letter_id = std::collections::HashMap::new();
+        let mut lab_start = vec![0u32];
+        let mut lab_letter = Vec::new();
+        let mut lab_cum = Vec::new();
+        let mut sl_state = Vec::new();
+        let mut label_aps = Vec::new();
+        for (s, dist) in mdp.labels.iter().enumerate() {
+            let dist: Vec<(u64, f64)> = if dist.is_empty() {
+                vec![(0, 1.0)]
+            } else {
+                dist.clone()
+            };
+            for &(label, _) in &dist {
+                let l = to_letter(label);
+                let id = *letter_id.entry(l).or_insert_with(|| {
+                    letters.push(l);
+                    letters.len() as u32 - 1
+                });
+                lab_letter.push(id);
+                sl_state.push(s as u32);
+                label_aps.push(
+                    (0..mdp.aps.len())
+                        .filter(|&i| label >> i & 1 == 1)
+                        .map(|i| mdp.aps[i].clone())
+                        .collect(),
+                );
+            }
+            lab_cum.extend(cumulative(dist.iter().map(|d| d.1)));
+            lab_start.push(lab_letter.len() as u32);
+        }
+        let n_q = aut.states.len() as u32;
+        let mut move_start = vec![0u32];
+        let mut move_target = Vec::new();
+        let mut move_marks = Vec::new();
+        let mut eps_start = vec![0u32];
+        let mut eps_target = Vec::new();
+        let mut cost_start = Vec::new();
+        let mut cost = Vec::new();
+        for st in &aut.states {
+            for e in &st.edges {
+                move_target.push(e.target);
+                move_marks.push(e.marks);
+            }
+            move_start.push(move_target.len() as u32);
+            eps_target.extend(st.epsilon.iter().copied());
+            eps_start.push(eps_target.len() as u32);
+            cost_start.push(cost.len() as u32);
+            for &l in &letters {
+                for e in &st.edges {
+                    let w = e.guard.distance(l).unwrap_or(u32::MAX);
+                    cost.push(w.min(255) as u8);
+                }
+            }
+        }
+        let all_sets = aut.all_sets();
+        let n_t: u32 = if mode == ProductMode::PlainLdgba || aut.num_sets == 0 {
+            1
+        } else {
+            (1u32 << aut.num_sets) - 1
+        };
+        let n_sl = sl_state.len() as u64;
+        let mut block_start = Vec::with_capacity((n_sl * n_q as u64) as usize);
+        let mut off = 0u64;
+        for &s in &sl_state {
+            let na = (act_start[s as usize + 1] - act_start[s as usize]) as u64;
+            for q in 0..n_q as usize {
+                block_start.push(off);
+                let nm = (move_start[q + 1] - move_start[q]) as u64;
+                let ne = (eps_start[q + 1] - eps_start[q]) as u64;
+                off += (na * nm + ne) * n_t as u64;
+                if off > max_pairs {
+                    return Err(ProductError::TooLarge {
+                        states: n_sl * n_q as u64 * n_t as u64,
+                        actions: off,
+                        limit: max_pairs,
+                    });
+                }
+            }
+        }
+        block_start.push(off);
+        let states = n_sl * n_q as u64 * n_t as u64;
+        if states >= u32::MAX as u64 {
+            return Err(ProductError::TooLarge {
+                states,
+                actions: off,
+                limit: max_pairs,
+            });
+        }
+        Ok(Product {
+            mode,
+            reward,
+            n_q,
+            n_t,
+            all_sets,
+            q0,
+            s0: mdp.initial,
+            act_start,
+            choice_action,
+            succ_start,
+            succ_state,
+            succ_cum,
+            lab_start,
+            lab_letter,
+            lab_cum,
+            sl_state,
+            move_start,
+            move_target,
+            move_marks,
+            eps_start,
+            eps_target,
+            cost_start,
+            cost,
+            block_start,
+            action_names: mdp.action_names.clone(),
+            state_names: mdp.state_names.clone(),
+            label_aps,
+        })
+    }
+}

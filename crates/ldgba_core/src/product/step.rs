@@ -1,0 +1,348 @@
+//! Numbering, action decoding and sampled steps of the compiled product.
+
+use super::config::ProductMode;
+use super::product::{Product, StateParts, Step};
+use rand::Rng;
+
+/// What an action index of a product state stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ActionKind {
+    /// MDP action (index among the state's enabled actions) paired with an automaton move.
+    Move {
+        /// Index of the action among A(s).
+        action: u32,
+        /// Index of the move among the automaton state's edges.
+        edge: u32,
+    },
+    /// ε-jump to an automaton state; the MDP does not move.
+    Epsilon {
+        /// Target automaton state.
+        target: u32,
+    },
+}
+
+#[inline]
+fn sample(cum: &[f64], r: f64) -> usize {
+    let mut i = 0;
+    while i + 1 < cum.len() && cum[i] <= r {
+        i += 1;
+    }
+    i
+}
+
+impl Product {
+    /// Number of product states (all (s, l, q, T) combinations, reachable or not).
+    pub fn num_states(&self) -> u32 {
+        self.sl_state.len() as u32 * self.n_q * self.n_t
+    }
+
+    /// Number of state-action pairs (length of a Q-table).
+    pub fn num_pairs(&self) -> usize {
+        self.block_start.last().copied().unwrap_or(0) as usize
+    }
+
+    /// Number of automaton states.
+    pub fn num_automaton_states(&self) -> u32 {
+        self.n_q
+    }
+
+    /// Number of MDP states.
+    pub fn num_mdp_states(&self) -> u32 {
+        self.act_start.len() as u32 - 1
+    }
+
+    /// Mask of all acceptance sets.
+    pub fn all_sets(&self) -> u64 {
+        self.all_sets
+    }
+
+    #[inline]
+    fn t_index(&self, frontier: u64) -> u32 {
+        if self.n_t == 1 {
+            0
+        } else {
+            frontier as u32 - 1
+        }
+    }
+
+    #[inline]
+    fn frontier_of(&self, t: u32) -> u64 {
+        if self.n_t == 1 {
+            self.all_sets
+        } else {
+            t as u64 + 1
+        }
+    }
+
+    /// Product state number of `(state-label index, q, frontier)`.
+    #[inline]
+    pub fn encode_sl(&self, sl: u32, q: u32, frontier: u64) -> u32 {
+        (sl * self.n_q + q) * self.n_t + self.t_index(frontier)
+    }
+
+    /// Product state number of explicit parts (`None` if out of range).
+    pub fn encode(&self, p: StateParts) -> Option<u32> {
+        let s = p.s as usize;
+        if s + 1 >= self.lab_start.len() || p.q >= self.n_q {
+            return None;
+        }
+        let sl = self.lab_start[s] + p.label;
+        if sl >= self.lab_start[s + 1] {
+            return None;
+        }
+        if self.n_t > 1 && (p.frontier == 0 || p.frontier & !self.all_sets != 0) {
+            return None;
+        }
+        Some(self.encode_sl(sl, p.q, p.frontier))
+    }
+
+    /// The parts of a product state.
+    pub fn decode(&self, x: u32) -> StateParts {
+        let t = x % self.n_t;
+        let rest = x / self.n_t;
+        let q = rest % self.n_q;
+        let sl = rest / self.n_q;
+        let s = self.sl_state[sl as usize];
+        StateParts {
+            s,
+            label: sl - self.lab_start[s as usize],
+            q,
+            frontier: self.frontier_of(t),
+        }
+    }
+
+    /// Offset and length of the Q-row of a product state.
+    #[inline]
+    pub fn row(&self, x: u32) -> (usize, usize) {
+        let t = (x % self.n_t) as u64;
+        let block = (x / self.n_t) as usize;
+        let start = self.block_start[block];
+        let len = (self.block_start[block + 1] - start) / self.n_t as u64;
+        ((start + t * len) as usize, len as usize)
+    }
+
+    #[inline]
+    fn n_moves(&self, q: u32) -> u32 {
+        self.move_start[q as usize + 1] - self.move_start[q as usize]
+    }
+
+    /// Meaning of action `u` of state `x`.
+    #[inline]
+    pub fn action_kind(&self, x: u32, u: u32) -> ActionKind {
+        let rest = x / self.n_t;
+        let q = rest % self.n_q;
+        let nm = self.n_moves(q);
+        let sl = rest / self.n_q;
+        let s = self.sl_state[sl as usize] as usize;
+        let na = self.act_start[s + 1] - self.act_start[s];
+        if u < na * nm {
+            ActionKind::Move {
+                action: u / nm,
+                edge: u % nm,
+            }
+        } else {
+            let e = self.eps_start[q as usize] + (u - na * nm);
+            ActionKind::Epsilon {
+                target: self.eps_target[e as usize],
+            }
+        }
+    }
+
+    /// Violation cost of action `u` in state `x` (0 for ε-jumps).
+    #[inline]
+    pub fn action_cost(&self, x: u32, u: u32) -> u32 {
+        match self.action_kind(x, u) {
+            ActionKind::Epsilon { .. } => 0,
+            ActionKind::Move { edge, .. } => {
+                let rest = x / self.n_t;
+                let q = rest % self.n_q;
+                let sl = rest / self.n_q;
+                let letter = self.lab_letter[sl as usize];
+                let i = self.cost_start[q as usize] + letter * self.n_moves(q) + edge;
+                self.cost[i as usize] as u32
+            }
+        }
+    }
+
+    /// Whether action `u` may be taken in `x` (the standard product forbids violations).
+    #[inline]
+    pub fn allowed(&self, x: u32, u: u32) -> bool {
+        self.mode != ProductMode::Standard || self.action_cost(x, u) == 0
+    }
+
+    /// Whether `x` has no allowed action (the standard product's rejecting sink).
+    pub fn is_sink(&self, x: u32) -> bool {
+        let (_, len) = self.row(x);
+        !(0..len as u32).any(|u| self.allowed(x, u))
+    }
+
+    /// The global action index (into `action_names`) of an MDP action of state `s`.
+    pub fn global_action(&self, s: u32, action: u32) -> u32 {
+        self.choice_action[(self.act_start[s as usize] + action) as usize]
+    }
+
+    /// A start state: the MDP's start (or a uniformly random state), a sampled label, the
+    /// automaton's start state and the full frontier.
+    pub fn sample_start<R: Rng>(&self, rng: &mut R, random_state: bool) -> u32 {
+        let s = if random_state {
+            rng.random_range(0..self.num_mdp_states())
+        } else {
+            self.s0
+        };
+        let sl = self.sample_label(rng, s);
+        self.encode_sl(sl, self.q0, self.all_sets)
+    }
+
+    #[inline]
+    fn sample_label<R: Rng>(&self, rng: &mut R, s: u32) -> u32 {
+        let a = self.lab_start[s as usize] as usize;
+        let b = self.lab_start[s as usize + 1] as usize;
+        if b - a == 1 {
+            a as u32
+        } else {
+            (a + sample(&self.lab_cum[a..b], rng.random::<f64>())) as u32
+        }
+    }
+
+    /// Frontier update of SPEC §4: `(new frontier, earned, round completed)`.
+    #[inline]
+    pub fn advance_frontier(&self, frontier: u64, marks: u64) -> (u64, bool, bool) {
+        if self.n_t == 1 {
+            return (
+                self.all_sets,
+                marks != 0,
+                marks & self.all_sets == self.all_sets,
+            );
+        }
+        let earned = marks & frontier != 0;
+        let mut t = frontier & !marks;
+        let round = t == 0;
+        if round {
+            t = self.all_sets & !marks;
+            if t == 0 {
+                t = self.all_sets;
+            }
+        }
+        (t, earned, round)
+    }
+
+    /// Sample one step from state `x` with action `u`.
+    #[inline]
+    pub fn step<R: Rng>(&self, x: u32, u: u32, rng: &mut R) -> Step {
+        let rest = x / self.n_t;
+        let frontier = self.frontier_of(x % self.n_t);
+        let q = rest % self.n_q;
+        let sl = rest / self.n_q;
+        match self.action_kind(x, u) {
+            ActionKind::Epsilon { target } => {
+                let (reward, discount) = self.reward.reward(false, 0);
+                Step {
+                    next: self.encode_sl(sl, target, frontier),
+                    reward,
+                    discount,
+                    cost: 0,
+                    earned: false,
+                    round: false,
+                }
+            }
+            ActionKind::Move { action, edge } => {
+                let s = self.sl_state[sl as usize];
+                let c = (self.act_start[s as usize] + action) as usize;
+                let a = self.succ_start[c] as usize;
+                let b = self.succ_start[c + 1] as usize;
+                let s2 = if b - a == 1 {
+                    self.succ_state[a]
+                } else {
+                    self.succ_state[a + sample(&self.succ_cum[a..b], rng.random::<f64>())]
+                };
+                let sl2 = self.sample_label(rng, s2);
+                let m = (self.move_start[q as usize] + edge) as usize;
+                let letter = self.lab_letter[sl as usize];
+                let w = self.cost
+                    [(self.cost_start[q as usize] + letter * self.n_moves(q) + edge) as usize]
+                    as u32;
+                let (t2, earned, round) = self.advance_frontier(frontier, self.move_marks[m]);
+                let (reward, discount) = self.reward.reward(earned, w);
+                Step {
+                    next: self.encode_sl(sl2, self.move_target[m], t2),
+                    reward,
+                    discount,
+                    cost: w,
+                    earned,
+                    round,
+                }
+            }
+        }
+    }
+
+    /// All outcomes of action `u` in `x` with their probabilities (for exact analysis).
+    pub fn outcomes(&self, x: u32, u: u32) -> Vec<(f64, Step)> {
+        let rest = x / self.n_t;
+        let frontier = self.frontier_of(x % self.n_t);
+        let q = rest % self.n_q;
+        let sl = rest / self.n_q;
+        match self.action_kind(x, u) {
+            ActionKind::Epsilon { target } => {
+                let (reward, discount) = self.reward.reward(false, 0);
+                vec![(
+                    1.0,
+                    Step {
+                        next: self.encode_sl(sl, target, frontier),
+                        reward,
+                        discount,
+                        cost: 0,
+                        earned: false,
+                        round: false,
+                    },
+                )]
+            }
+            ActionKind::Move { action, edge } => {
+                let s = self.sl_state[sl as usize];
+                let c = (self.act_start[s as usize] + action) as usize;
+                let m = (self.move_start[q as usize] + edge) as usize;
+                let letter = self.lab_letter[sl as usize];
+                let w = self.cost
+                    [(self.cost_start[q as usize] + letter * self.n_moves(q) + edge) as usize]
+                    as u32;
+                let (t2, earned, round) = self.advance_frontier(frontier, self.move_marks[m]);
+                let (reward, discount) = self.reward.reward(earned, w);
+                let mut out = Vec::new();
+                let (a, b) = (self.succ_start[c] as usize, self.succ_start[c + 1] as usize);
+                for i in a..b {
+                    let p_s = prob_of(&self.succ_cum, a, i);
+                    let s2 = self.succ_state[i];
+                    let (la, lb) = (
+                        self.lab_start[s2 as usize] as usize,
+                        self.lab_start[s2 as usize + 1] as usize,
+                    );
+                    for j in la..lb {
+                        let p_l = prob_of(&self.lab_cum, la, j);
+                        out.push((
+                            p_s * p_l,
+                            Step {
+                                next: self.encode_sl(j as u32, self.move_target[m], t2),
+                                reward,
+                                discount,
+                                cost: w,
+                                earned,
+                                round,
+                            },
+                        ));
+                    }
+                }
+                out
+            }
+        }
+    }
+}
+
+/// Probability of bucket `i` of a cumulative array starting at `start` (last bucket is ∞).
+fn prob_of(cum: &[f64], start: usize, i: usize) -> f64 {
+    let prev = if i == start { 0.0 } else { cum[i - 1] };
+    let cur = cum[i];
+    if cur.is_infinite() {
+        1.0 - prev
+    } else {
+        cur - prev
+    }
+}

@@ -1,0 +1,89 @@
+//! Q-learning on a small hand-built MDP reaches the optimum computed by value iteration.
+
+use ldgba_core::analysis::{policy_value, start_states, value_iteration};
+use ldgba_core::learn::{Policy, TrainConfig, Trainer};
+use ldgba_core::mdp::{Choice, Mdp, Transition};
+use ldgba_core::product::{Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
+use ldgba_core::{translate, TranslateOptions};
+use std::sync::Arc;
+
+/// A corridor of `n` cells: b1 at the left end, b2 at the right end, a risky cell in the middle
+/// labelled obs with probability `risk`. Actions left/right/stay move with probability 0.9.
+fn corridor(n: usize, risk: f64) -> Mdp {
+    let mut choices = Vec::new();
+    let mut labels = Vec::new();
+    for s in 0..n {
+        let mut cs = Vec::new();
+        for (a, d) in [(0u32, -1i64), (1, 1), (2, 0)] {
+            let t = (s as i64 + d).clamp(0, n as i64 - 1) as u32;
+            let transitions = if t == s as u32 {
+                vec![Transition { next: t, prob: 1.0 }]
+            } else {
+                vec![
+                    Transition { next: t, prob: 0.9 },
+                    Transition {
+                        next: s as u32,
+                        prob: 0.1,
+                    },
+                ]
+            };
+            cs.push(Choice {
+                action: a,
+                transitions,
+            });
+        }
+        choices.push(cs);
+        labels.push(if s == 0 {
+            vec![(0b001, 1.0)]
+        } else if s == n - 1 {
+            vec![(0b010, 1.0)]
+        } else if s == n / 2 {
+            vec![(0b100, risk), (0, 1.0 - risk)]
+        } else {
+            vec![(0, 1.0)]
+        });
+    }
+    Mdp {
+        aps: vec!["b1".into(), "b2".into(), "obs".into()],
+        state_names: (0..n).map(|i| format!("c{i}")).collect(),
+        action_names: vec!["left".into(), "right".into(), "stay".into()],
+        choices,
+        labels,
+        initial: 0,
+    }
+}
+
+#[test]
+fn q_learning_reaches_value_iteration_optimum() {
+    let mdp = corridor(5, 0.1);
+    let aut = translate("GF b1 & GF b2 & G !obs", &TranslateOptions::default()).unwrap();
+    assert_eq!((aut.num_states(), aut.num_sets), (1, 2));
+    let reward = RewardConfig {
+        gamma: 0.99,
+        ..RewardConfig::default()
+    };
+    let p = Arc::new(
+        Product::new(&mdp, &aut, ProductMode::Relaxed, reward, DEFAULT_MAX_PAIRS).unwrap(),
+    );
+    let starts = start_states(&p, true);
+    let opt = value_iteration(&p, &starts, 1e-10, 200_000);
+    let cfg = TrainConfig {
+        episodes: 20_000,
+        horizon: 50,
+        seed: 3,
+        ..TrainConfig::default()
+    };
+    let mut t = Trainer::new(p.clone(), cfg).unwrap();
+    t.run(u64::MAX);
+    assert_eq!(t.steps_done(), 20_000 * 50);
+    let pol = Policy::greedy(p.clone(), t.q(), 1);
+    let v = policy_value(&p, &pol.actions, &starts, 1e-10, 200_000);
+    let x0 = p.sample_start(&mut rand_pcg::Pcg64Mcg::new(0), false);
+    let (vopt, vpol) = (opt.values[x0 as usize], v[x0 as usize]);
+    assert!(vopt > 0.0);
+    assert!(vpol >= 0.99 * vopt, "learned {vpol} optimum {vopt}");
+    // The rollout visits both bases again and again.
+    let roll = pol.rollout(1000, 5);
+    let rounds: u32 = roll.iter().map(|r| r.round as u32).sum();
+    assert!(rounds >= 50, "only {rounds} rounds in 1000 steps");
+}
