@@ -3,6 +3,9 @@
 
 use crate::product::{Product, ProductMode};
 
+/// One outcome of a state-action pair: (probability, next state, reward, discount).
+type Outcome = (f64, u32, f64, f64);
+
 /// Optimal state values and Q-values of the discounted objective.
 #[derive(Clone, Debug)]
 pub struct Optimum {
@@ -66,7 +69,7 @@ pub fn value_iteration(p: &Product, starts: &[u32], tol: f64, max_sweeps: usize)
     let live = reachable(p, starts);
     let standard = p.mode == ProductMode::Standard;
     // Sparse model of the reachable part: per pair, outcomes (prob, next, reward, discount).
-    let mut pairs: Vec<(u32, usize, Vec<(f64, u32, f64, f64)>)> = Vec::new();
+    let mut pairs: Vec<(u32, usize, Vec<Outcome>)> = Vec::new();
     for x in 0..n as u32 {
         if !live[x as usize] {
             continue;
@@ -132,7 +135,7 @@ pub fn policy_value(
     for &x in starts {
         live[x as usize] = true;
     }
-    let mut model: Vec<(u32, Vec<(f64, u32, f64, f64)>)> = Vec::new();
+    let mut model: Vec<(u32, Vec<Outcome>)> = Vec::new();
     while let Some(x) = stack.pop() {
         let (_, len) = p.row(x);
         let u = actions[x as usize];
@@ -140,7 +143,7 @@ pub fn policy_value(
             model.push((x, vec![]));
             continue;
         }
-        let outs: Vec<(f64, u32, f64, f64)> = p
+        let outs: Vec<Outcome> = p
             .outcomes(x, u)
             .into_iter()
             .map(|(pr, st)| (pr, st.next, st.reward, st.discount))
