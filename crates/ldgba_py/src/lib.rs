@@ -1,9 +1,28 @@
 //! Python bindings: thin wrappers that convert, call `ldgba_core`, and convert back.
+//!
+//! The extension module `ldgba_rl._ldgba` stays flat; `python/ldgba_rl` builds the public
+//! namespace on top of it.
+
+mod automaton;
+mod errors;
+mod formula;
+mod word;
 
 use pyo3::prelude::*;
 
 /// The `ldgba_rl._ldgba` extension module.
 #[pymodule]
-fn _ldgba(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(formula::parse_ltl, m)?)?;
+    m.add_class::<formula::PyFormula>()?;
+    m.add_class::<automaton::PyAutomaton>()?;
+    m.add("LdgbaError", py.get_type::<errors::LdgbaError>())?;
+    m.add("ParseError", py.get_type::<errors::ParseError>())?;
+    m.add("HoaError", py.get_type::<errors::HoaError>())?;
+    m.add("StateLimitError", py.get_type::<errors::StateLimitError>())?;
+    m.add("TranslateError", py.get_type::<errors::TranslateError>())?;
+    m.add("UnknownApError", py.get_type::<errors::UnknownApError>())?;
     Ok(())
 }

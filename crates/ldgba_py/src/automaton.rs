@@ -1,0 +1,214 @@
+//! `Automaton`: an LDGBA (or any automaton read from HOA) with queries and exports.
+
+use ldgba_core::automaton::{self as aut, EpsilonMode};
+use ldgba_core::{translate, translate_formula, Automaton, Construction, TranslateOptions};
+use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyList, PyString};
+
+use crate::errors::{core_call, detached, LdgbaError};
+use crate::formula::PyFormula;
+use crate::word::{guard_text, Alphabet};
+
+/// An ω-automaton over 2^AP with transition-based acceptance and explicit ε-jumps.
+#[pyclass(frozen, name = "Automaton", module = "ldgba_rl")]
+pub struct PyAutomaton {
+    inner: Automaton,
+}
+
+fn construction(name: &str) -> PyResult<Construction> {
+    match name {
+        "auto" => Ok(Construction::Auto),
+        "symmetric" => Ok(Construction::Symmetric),
+        "asymmetric" => Ok(Construction::Asymmetric),
+        _ => Err(PyValueError::new_err(format!(
+            "construction must be one of 'auto', 'symmetric', 'asymmetric', not '{name}'"
+        ))),
+    }
+}
+
+fn epsilon_mode(name: &str) -> PyResult<EpsilonMode> {
+    match name {
+        "fold" => Ok(EpsilonMode::Fold),
+        "keep" => Ok(EpsilonMode::Keep),
+        _ => Err(PyValueError::new_err(format!(
+            "epsilon must be one of 'fold', 'keep', not '{name}'"
+        ))),
+    }
+}
+
+/// Marks bitmask as the list of set indices.
+fn mark_list(marks: u64) -> Vec<u32> {
+    (0..64).filter(|i| marks >> i & 1 == 1).collect()
+}
+
+impl PyAutomaton {
+    /// The state at a Python index, or `IndexError`.
+    fn state(&self, state: i64) -> PyResult<&ldgba_core::State> {
+        usize::try_from(state)
+            .ok()
+            .and_then(|q| self.inner.states.get(q))
+            .ok_or_else(|| {
+                PyIndexError::new_err(format!(
+                    "state {state} out of range: the automaton has {} states",
+                    self.inner.states.len()
+                ))
+            })
+    }
+}
+
+#[pymethods]
+impl PyAutomaton {
+    /// Translate an LTL formula (text or `Formula`) into an LDGBA.
+    #[staticmethod]
+    #[pyo3(signature = (formula, construction="auto", max_states=100_000, simplify=true))]
+    fn from_ltl(
+        py: Python<'_>,
+        formula: &Bound<'_, PyAny>,
+        construction: &str,
+        max_states: i64,
+        simplify: bool,
+    ) -> PyResult<Self> {
+        let construction = self::construction(construction)?;
+        let max_states = usize::try_from(max_states)
+            .ok()
+            .filter(|&m| m >= 1)
+            .ok_or_else(|| {
+                PyValueError::new_err(format!("max_states must be at least 1, not {max_states}"))
+            })?;
+        let opts = TranslateOptions {
+            construction,
+            max_states,
+            simplify,
+        };
+        let inner = if let Ok(f) = formula.cast::<PyFormula>() {
+            let (mut arena, id) = f.get().to_owned_parts();
+            core_call(py, "translate", move || {
+                translate_formula(&mut arena, id, &opts)
+            })?
+        } else if let Ok(s) = formula.cast::<PyString>() {
+            let text = s.to_str()?.to_owned();
+            core_call(py, "translate", move || translate(&text, &opts))?
+        } else {
+            return Err(PyTypeError::new_err(format!(
+                "formula must be a str or a Formula, not {}",
+                formula.get_type().name()?
+            )));
+        };
+        Ok(PyAutomaton { inner })
+    }
+
+    /// Read one automaton in HOA v1 format.
+    #[staticmethod]
+    fn from_hoa(py: Python<'_>, text: &str) -> PyResult<Self> {
+        let text = text.to_owned();
+        let inner = core_call(py, "from_hoa", move || aut::from_hoa(&text))?;
+        Ok(PyAutomaton { inner })
+    }
+
+    /// AP names; AP i is bit i of a letter.
+    #[getter]
+    fn aps(&self) -> Vec<String> {
+        self.inner.aps.clone()
+    }
+
+    /// Number of states.
+    #[getter]
+    fn num_states(&self) -> usize {
+        self.inner.num_states()
+    }
+
+    /// Number of acceptance sets.
+    #[getter]
+    fn num_acceptance_sets(&self) -> u32 {
+        self.inner.num_sets
+    }
+
+    /// Number of ε-jumps.
+    #[getter]
+    fn num_epsilon_edges(&self) -> usize {
+        self.inner.num_epsilon_edges()
+    }
+
+    /// Start states.
+    #[getter]
+    fn initial_states(&self) -> Vec<u32> {
+        self.inner.initial.clone()
+    }
+
+    /// Whether the automaton is structurally limit-deterministic (SPEC §3).
+    fn is_limit_deterministic(&self, py: Python<'_>) -> PyResult<bool> {
+        let inner = &self.inner;
+        detached(py, "is_limit_deterministic", || {
+            aut::is_limit_deterministic(inner)
+        })
+    }
+
+    /// Number of states of the deterministic part Q_D, 0 when there is none.
+    fn deterministic_states(&self, py: Python<'_>) -> PyResult<usize> {
+        let inner = &self.inner;
+        detached(py, "deterministic_states", || {
+            aut::deterministic_part(inner).map_or(0, |d| d.iter().filter(|&&b| b).count())
+        })
+    }
+
+    /// HOA v1 text; `epsilon="keep"` writes ε-jumps as edges on the reserved AP `epsilon`.
+    #[pyo3(signature = (epsilon="fold"))]
+    fn to_hoa(&self, py: Python<'_>, epsilon: &str) -> PyResult<String> {
+        let mode = epsilon_mode(epsilon)?;
+        let inner = &self.inner;
+        detached(py, "to_hoa", || aut::to_hoa(inner, mode))
+    }
+
+    /// Graphviz DOT text.
+    fn to_dot(&self, py: Python<'_>) -> PyResult<String> {
+        let inner = &self.inner;
+        detached(py, "to_dot", || aut::to_dot(inner))
+    }
+
+    /// Whether the automaton accepts the word `prefix · loop^ω`; a letter is an iterable of
+    /// the names of the APs that are true.
+    #[pyo3(name = "accepts")]
+    fn py_accepts(
+        &self,
+        py: Python<'_>,
+        prefix: &Bound<'_, PyAny>,
+        r#loop: &Bound<'_, PyAny>,
+    ) -> PyResult<bool> {
+        let alphabet = Alphabet::new(&self.inner.aps);
+        let prefix = alphabet.word(prefix, "prefix")?;
+        let cycle = alphabet.word(r#loop, "loop")?;
+        if cycle.is_empty() {
+            return Err(LdgbaError::new_err(
+                "the loop of a lasso word must not be empty",
+            ));
+        }
+        let inner = &self.inner;
+        detached(py, "accepts", || aut::accepts_lasso(inner, &prefix, &cycle))
+    }
+
+    /// Letter edges of a state as `(target, guard text, acceptance sets)` tuples.
+    fn edges(&self, state: i64) -> PyResult<Vec<(u32, String, Vec<u32>)>> {
+        let aps = &self.inner.aps;
+        Ok(self
+            .state(state)?
+            .edges
+            .iter()
+            .map(|e| (e.target, guard_text(aps, &e.guard), mark_list(e.marks)))
+            .collect())
+    }
+
+    /// Targets of the ε-jumps of a state.
+    fn epsilon_targets(&self, state: i64) -> PyResult<Vec<u32>> {
+        Ok(self.state(state)?.epsilon.clone())
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let aps = PyList::new(py, &self.inner.aps)?.repr()?;
+        Ok(format!(
+            "<Automaton: {} states, {} acceptance sets, aps {aps}>",
+            self.inner.num_states(),
+            self.inner.num_sets,
+        ))
+    }
+}
