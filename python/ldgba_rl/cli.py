@@ -1,0 +1,156 @@
+"""The ``ldgba-rl`` command line.
+
+Every failure the user can cause (bad option, unreadable file, malformed formula, state cap)
+ends with exit code 2 and one line ``ldgba-rl: error: ...`` on stderr, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from collections.abc import Callable, Iterator, Sequence
+from typing import NoReturn, TextIO
+
+from ldgba_rl import Automaton, LdgbaError, __version__
+
+PROG = "ldgba-rl"
+EXIT_USAGE = 2
+
+
+class CliError(Exception):
+    """A user-facing failure: printed as one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports errors on one line (its default also prints the usage)."""
+
+    def error(self, message: str) -> NoReturn:
+        _fail(message)
+
+
+def _fail(message: str) -> NoReturn:
+    # Only the first line: multi-line messages (a parse error's caret excerpt) would be
+    # misaligned behind the prefix anyway, and scripts expect one line per error.
+    first = message.strip().splitlines()[0] if message.strip() else "unknown error"
+    print(f"{PROG}: error: {first}", file=sys.stderr)
+    sys.exit(EXIT_USAGE)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
+def _add_translate(sub: argparse._SubParsersAction[_Parser]) -> None:
+    p = sub.add_parser(
+        "translate",
+        help="translate LTL to an LDGBA",
+        description="Translate LTL formulas to limit-deterministic generalized Büchi automata.",
+    )
+    p.add_argument("formula", nargs="?", help="the LTL formula (quote it for the shell)")
+    p.add_argument(
+        "-F",
+        "--file",
+        metavar="FILE",
+        help="read formulas from FILE ('-' for stdin), one per line; "
+        "blank lines and lines starting with # are skipped",
+    )
+    p.add_argument("--format", choices=["hoa", "dot", "json"], default="hoa")
+    p.add_argument(
+        "--epsilon",
+        choices=["fold", "keep"],
+        default="fold",
+        help="HOA only: fold ε-jumps away (standard HOA) or keep them as edges on AP 'epsilon'",
+    )
+    p.add_argument(
+        "--construction", choices=["auto", "symmetric", "asymmetric"], default="auto"
+    )
+    p.add_argument("--max-states", type=_positive_int, default=100_000, metavar="N")
+    p.set_defaults(run=_run_translate)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every subcommand."""
+    parser = _Parser(prog=PROG, description="LTL to LDGBA translation (ldgba-rl).")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    _add_translate(sub)
+    return parser
+
+
+def _read_lines(path: str) -> list[str]:
+    try:
+        if path == "-":
+            return sys.stdin.read().splitlines()
+        with open(path, encoding="utf-8") as f:
+            return f.read().splitlines()
+    except OSError as e:
+        raise CliError(f"cannot read {path!r}: {e.strerror or e}") from None
+    except UnicodeDecodeError as e:
+        raise CliError(f"cannot read {path!r}: not UTF-8 text ({e.reason})") from None
+
+
+def _formulas(args: argparse.Namespace) -> Iterator[tuple[str, str]]:
+    """(where, formula) pairs; `where` prefixes error messages in file mode."""
+    if (args.formula is None) == (args.file is None):
+        raise CliError("translate needs exactly one of FORMULA or -F FILE")
+    if args.file is None:
+        yield "", args.formula
+        return
+    name = "<stdin>" if args.file == "-" else args.file
+    for number, line in enumerate(_read_lines(args.file), start=1):
+        text = line.strip()
+        if text and not text.startswith("#"):
+            yield f"{name}:{number}: ", text
+
+
+def _render(aut: Automaton, args: argparse.Namespace) -> str:
+    if args.format == "json":
+        summary = {
+            "states": aut.num_states,
+            "acceptance_sets": aut.num_acceptance_sets,
+            "aps": aut.aps,
+            "epsilon_edges": aut.num_epsilon_edges,
+            "deterministic_states": aut.deterministic_states(),
+        }
+        return json.dumps(summary) + "\n"
+    text = aut.to_dot() if args.format == "dot" else aut.to_hoa(epsilon=args.epsilon)
+    return text if text.endswith("\n") else text + "\n"
+
+
+def _run_translate(args: argparse.Namespace, out: TextIO) -> None:
+    for where, formula in _formulas(args):
+        try:
+            aut = Automaton.from_ltl(
+                formula, construction=args.construction, max_states=args.max_states
+            )
+        except LdgbaError as e:
+            raise CliError(f"{where}{e}") from None
+        out.write(_render(aut, args))
+        # Flush per formula so that output already produced survives a later error.
+        out.flush()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    run: Callable[[argparse.Namespace, TextIO], None] = args.run
+    try:
+        run(args, sys.stdout)
+    except (CliError, LdgbaError) as e:
+        _fail(str(e))
+    except BrokenPipeError:
+        # The reader (e.g. `head`) went away: not an error of ours. Point stdout at devnull
+        # so the interpreter's final flush does not raise again.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
+    except KeyboardInterrupt:
+        return 130
+    return 0
