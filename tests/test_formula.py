@@ -6,9 +6,9 @@ import pickle
 
 import pytest
 from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from ldgba_rl import Formula, parse_ltl
+from ltl_strategies import formula_text
 
 EXAMPLES = [
     "a",
@@ -94,38 +94,8 @@ def test_simplify_merges_like_operators() -> None:
     assert parse_ltl("X a & X b").simplify().size <= parse_ltl("X (a & b)").size
 
 
-# Random formula text over the whole §2 syntax, including aliases and compact forms.
-ATOMS = st.sampled_from(
-    ["a", "b", "c", "p_1", '"door open"', "true", "false", "1", "0", "tt", "ff"]
-)
-UNARY = st.sampled_from(["!", "~", "X ", "F ", "G ", "<> ", "[] "])
-BINARY = st.sampled_from(
-    ["&", "&&", "/\\", "|", "||", "\\/", "->", "=>", "<->", "<=>", "^", "xor"]
-    + ["U", "W", "R", "V", "M"]
-)
-
-
-def _unary(x: st.SearchStrategy[str]) -> st.SearchStrategy[str]:
-    return st.tuples(UNARY, x).map(lambda t: f"{t[0]}({t[1]})")
-
-
-def _binary(x: st.SearchStrategy[str]) -> st.SearchStrategy[str]:
-    def fmt(t: tuple[str, str, str, bool]) -> str:
-        left, op, right, paren = t
-        return f"({left}) {op} ({right})" if paren else f"{left} {op} {right}"
-
-    return st.tuples(x, BINARY, x, st.booleans()).map(fmt)
-
-
-FORMULA_TEXT = st.recursive(
-    ATOMS | st.sampled_from(["GFa", "FGb", "XXc", "GXa"]),
-    lambda x: _unary(x) | _binary(x),
-    max_leaves=12,
-)
-
-
 @settings(max_examples=300, deadline=None)
-@given(FORMULA_TEXT)
+@given(formula_text(["a", "b", "c", "p_1", '"door open"']))
 def test_print_parse_round_trip_on_random_text(text: str) -> None:
     f = parse_ltl(text)
     g = parse_ltl(str(f))
