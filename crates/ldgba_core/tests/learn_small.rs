@@ -87,3 +87,79 @@ fn q_learning_reaches_value_iteration_optimum() {
     let rounds: u32 = roll.iter().map(|r| r.round as u32).sum();
     assert!(rounds >= 50, "only {rounds} rounds in 1000 steps");
 }
+
+#[test]
+fn parallel_runs_do_not_depend_on_thread_count() {
+    let mdp = corridor(5, 0.1);
+    let aut = translate("GF b1 & GF b2 & G !obs", &TranslateOptions::default()).unwrap();
+    let p = Arc::new(
+        Product::new(
+            &mdp,
+            &aut,
+            ProductMode::Relaxed,
+            RewardConfig::default(),
+            DEFAULT_MAX_PAIRS,
+        )
+        .unwrap(),
+    );
+    let make = || -> Vec<Trainer> {
+        (0..4u64)
+            .map(|seed| {
+                let cfg = TrainConfig {
+                    episodes: 300,
+                    horizon: 30,
+                    seed,
+                    ..TrainConfig::default()
+                };
+                Trainer::new(p.clone(), cfg).unwrap()
+            })
+            .collect()
+    };
+    let mut one = make();
+    ldgba_core::learn::run_parallel(&mut one, 1000, Some(1)).unwrap();
+    let mut two = make();
+    ldgba_core::learn::run_parallel(&mut two, 100, Some(2)).unwrap();
+    ldgba_core::learn::run_parallel(&mut two, 1000, Some(2)).unwrap();
+    for (a, b) in one.iter().zip(&two) {
+        assert_eq!(a.q(), b.q());
+        assert_eq!(a.stats(), b.stats());
+    }
+    assert_ne!(one[0].q(), one[1].q());
+}
+
+#[test]
+fn standard_product_is_relaxed_restricted_to_zero_cost() {
+    let mdp = corridor(5, 0.1);
+    let aut = translate("GF b1 & GF b2 & G !obs", &TranslateOptions::default()).unwrap();
+    let r = Product::new(
+        &mdp,
+        &aut,
+        ProductMode::Relaxed,
+        RewardConfig::default(),
+        DEFAULT_MAX_PAIRS,
+    )
+    .unwrap();
+    let s = Product::new(
+        &mdp,
+        &aut,
+        ProductMode::Standard,
+        RewardConfig::default(),
+        DEFAULT_MAX_PAIRS,
+    )
+    .unwrap();
+    assert_eq!(r.num_states(), s.num_states());
+    let mut zero_cost_pairs = 0;
+    for x in 0..r.num_states() {
+        let (_, len) = r.row(x);
+        for u in 0..len as u32 {
+            assert_eq!(s.allowed(x, u), r.action_cost(x, u) == 0);
+            if s.allowed(x, u) {
+                zero_cost_pairs += 1;
+                assert_eq!(r.outcomes(x, u), s.outcomes(x, u));
+            }
+            let total: f64 = r.outcomes(x, u).iter().map(|o| o.0).sum();
+            assert!((total - 1.0).abs() < 1e-12, "probabilities sum to {total}");
+        }
+    }
+    assert!(zero_cost_pairs > 0);
+}

@@ -214,16 +214,7 @@ impl Product {
                 marks & self.all_sets == self.all_sets,
             );
         }
-        let earned = marks & frontier != 0;
-        let mut t = frontier & !marks;
-        let round = t == 0;
-        if round {
-            t = self.all_sets & !marks;
-            if t == 0 {
-                t = self.all_sets;
-            }
-        }
-        (t, earned, round)
+        super::frontier::advance(frontier, marks, self.all_sets)
     }
 
     /// Sample one step from state `x` with action `u`.
