@@ -57,6 +57,10 @@ fn expand(arena: &Arena, f: FId, out: &mut String) -> Vec<Piece> {
             } else {
                 Binary::Or
             };
+            // Children are stored in arena order; printing them in text order makes the
+            // output independent of the arena, so equal formulas print alike everywhere.
+            let mut cs = cs.to_vec();
+            cs.sort_by_cached_key(|&c| to_string(arena, c));
             for (k, &c) in cs.iter().enumerate() {
                 if k > 0 {
                     seq.push(Piece::Op(op));
