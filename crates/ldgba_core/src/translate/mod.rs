@@ -155,3 +155,34 @@ mod tests {
         assert!(crate::automaton::is_limit_deterministic(&aut));
     }
 }
+
+#[cfg(test)]
+mod paper_sizes {
+    use super::*;
+
+    const PHI1: &str = "GF b1 & GF b2 & GF b3 & G !obs";
+
+    fn size(f: &str) -> (usize, u32) {
+        let a = translate(f, &TranslateOptions::default()).unwrap();
+        assert!(crate::automaton::is_limit_deterministic(&a));
+        (a.num_states(), a.num_sets)
+    }
+
+    #[test]
+    fn paper_formulas_are_no_larger_than_owl() {
+        let phi2 = format!("{PHI1} & GF(sply -> X(!sply U (b1 | b2 | b3)))");
+        let phi3 = format!("{PHI1} & GF((b1 | b2 | b3) -> X(!(b1 | b2 | b3) U sply))");
+        let phi4 = "GF s0 & GF s2 & GF s3 & GF s5 & GF s9 & GF s10 & G !obs";
+        let got = [size(PHI1), size(&phi2), size(&phi3), size(phi4)];
+        let owl = [(2, 3), (24, 4), (24, 4), (6, 6)];
+        for (g, o) in got.iter().zip(owl) {
+            assert!(g.0 <= o.0, "{got:?} vs Owl {owl:?}");
+        }
+        // φ1 and φ4 have one-state deterministic automata with one set per GF conjunct;
+        // φ2's extra conjunct is implied by GF b1 and must vanish.
+        assert_eq!(got[0], (1, 3));
+        assert_eq!(got[1], (1, 3));
+        assert_eq!(got[3], (1, 6));
+        assert_eq!(got[2].1, 4);
+    }
+}
