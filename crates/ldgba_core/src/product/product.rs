@@ -102,6 +102,10 @@ pub struct Product {
     pub(crate) cost: Vec<u8>,
     /// Offset of the Q-row of (sl, q, t = 0); rows of one block have the same length.
     pub(crate) block_start: Vec<u64>,
+    /// The MDP and automaton the product was built from (for saving and analysis).
+    pub mdp: Mdp,
+    /// The automaton.
+    pub automaton: Automaton,
     /// Names kept for tables and plots.
     pub action_names: Vec<String>,
     /// MDP state names.
@@ -305,6 +309,8 @@ impl Product {
             cost_start,
             cost,
             block_start,
+            mdp: mdp.clone(),
+            automaton: aut.clone(),
             action_names: mdp.action_names.clone(),
             state_names: mdp.state_names.clone(),
             label_aps,
