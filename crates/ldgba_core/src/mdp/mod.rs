@@ -1,5 +1,19 @@
 //! Probabilistic labeled MDPs: model, validation, JSON, grid-world and region-graph builders.
+//!
+//! Everything here reads user input (JSON files, maps, scenario parameters), so nothing may
+//! panic on it: the lints below are denied for the whole module, tests excepted.
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
+mod error;
+mod grid;
+mod grid_world;
+mod json;
 mod model;
+mod office;
+mod validate;
 
+pub use error::{MdpError, MAX_APS, MAX_STATES, MAX_UNCERTAIN_APS, SUM_TOLERANCE};
+pub use grid::GridMap;
+pub use grid_world::{csrl_grid, slippery_lcrl, unicycle};
 pub use model::{Choice, Mdp, Transition};
+pub use office::{office_case, region_graph};

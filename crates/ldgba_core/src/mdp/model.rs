@@ -48,11 +48,51 @@ impl Mdp {
 
     /// Number of stored transitions.
     pub fn num_transitions(&self) -> usize {
-        self.choices.iter().flatten().map(|c| c.transitions.len()).sum()
+        self.choices
+            .iter()
+            .flatten()
+            .map(|c| c.transitions.len())
+            .sum()
     }
 
     /// Index of an AP name.
     pub fn ap_index(&self, name: &str) -> Option<usize> {
         self.aps.iter().position(|a| a == name)
+    }
+
+    /// Index of a state name.
+    pub fn state_index(&self, name: &str) -> Option<usize> {
+        self.state_names.iter().position(|n| n == name)
+    }
+
+    /// Index of an action name in [`Mdp::action_names`].
+    pub fn action_index(&self, name: &str) -> Option<usize> {
+        self.action_names.iter().position(|n| n == name)
+    }
+
+    /// The choice of action `action` (a name) in state `state`, if enabled.
+    pub fn choice(&self, state: usize, action: &str) -> Option<&Choice> {
+        let a = self.action_index(action)?;
+        self.choices
+            .get(state)?
+            .iter()
+            .find(|c| usize::try_from(c.action).is_ok_and(|i| i == a))
+    }
+
+    /// Name of state `s` for messages; `#s` if the model has no name for it.
+    pub fn state_display(&self, s: usize) -> String {
+        self.state_names
+            .get(s)
+            .cloned()
+            .unwrap_or_else(|| format!("#{s}"))
+    }
+
+    /// Name of action index `a` for messages; `#a` if the model has no name for it.
+    pub fn action_display(&self, a: u32) -> String {
+        usize::try_from(a)
+            .ok()
+            .and_then(|i| self.action_names.get(i))
+            .cloned()
+            .unwrap_or_else(|| format!("#{a}"))
     }
 }
