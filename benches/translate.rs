@@ -5,7 +5,10 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use ldgba_core::{translate, TranslateOptions};
 
 fn formulas() -> Vec<String> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/owl_ldgba_sizes.json");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/owl_ldgba_sizes.json"
+    );
     let text = std::fs::read_to_string(path).expect("benchmark formulas");
     let v: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
     v["formulas"]

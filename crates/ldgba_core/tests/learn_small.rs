@@ -163,3 +163,43 @@ fn standard_product_is_relaxed_restricted_to_zero_cost() {
     }
     assert!(zero_cost_pairs > 0);
 }
+
+#[test]
+fn policy_files_round_trip_and_reject_other_versions() {
+    let mdp = corridor(5, 0.1);
+    let aut = translate("GF b1 & GF b2 & G !obs", &TranslateOptions::default()).unwrap();
+    let p = Arc::new(
+        Product::new(
+            &mdp,
+            &aut,
+            ProductMode::Relaxed,
+            RewardConfig::paper(5.0),
+            DEFAULT_MAX_PAIRS,
+        )
+        .unwrap(),
+    );
+    let cfg = TrainConfig {
+        episodes: 200,
+        horizon: 30,
+        seed: 9,
+        ..TrainConfig::default()
+    };
+    let mut t = Trainer::new(p.clone(), cfg).unwrap();
+    t.run(u64::MAX);
+    let pol = Policy::greedy(p.clone(), t.q(), 0);
+    let dir = std::env::temp_dir().join(format!("ldgba-policy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("policy.json");
+    pol.save(&path).unwrap();
+    let back = Policy::load(&path).unwrap();
+    assert_eq!(back.actions, pol.actions);
+    assert_eq!(back.product.reward, p.reward);
+    assert_eq!(back.rollout(200, 3), pol.rollout(200, 3));
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("\"version\":1", "\"version\":99");
+    std::fs::write(&path, text).unwrap();
+    let err = Policy::load(&path).unwrap_err().to_string();
+    assert!(err.contains("version 99"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

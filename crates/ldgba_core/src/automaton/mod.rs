@@ -7,6 +7,7 @@ mod hoa_label;
 mod hoa_lex;
 mod hoa_read;
 mod hoa_write;
+mod json;
 mod model;
 mod structure;
 
@@ -14,5 +15,6 @@ pub use accepts::accepts_lasso;
 pub use dot::{guard_to_string, to_dot};
 pub use hoa_read::{from_hoa, HoaError};
 pub use hoa_write::{to_hoa, EpsilonMode};
+pub use json::{automaton_from_json, automaton_to_json};
 pub use model::{AccCond, Automaton, Cube, Edge, Guard, State};
 pub use structure::{deterministic_part, is_limit_deterministic, sccs};

@@ -2,7 +2,7 @@
 //! product state, as JSON written atomically.
 
 use super::policy::Policy;
-use crate::automaton::{from_hoa, to_hoa, EpsilonMode};
+use crate::automaton::{automaton_from_json, automaton_to_json};
 use crate::io::atomic_write;
 use crate::mdp::Mdp;
 use crate::product::{Product, ProductMode, RewardConfig, RewardMode, DEFAULT_MAX_PAIRS};
@@ -80,7 +80,7 @@ pub fn product_json(p: &Product) -> Value {
         "reward": {"mode": reward_name(r.mode), "beta": r.beta, "gamma": r.gamma,
                    "gamma_b": r.gamma_b, "r_acc": r.r_acc},
         "mdp": serde_json::from_str::<Value>(&p.mdp.to_json()).unwrap_or(Value::Null),
-        "automaton": to_hoa(&p.automaton, EpsilonMode::Keep),
+        "automaton": automaton_to_json(&p.automaton),
     })
 }
 
@@ -103,8 +103,7 @@ pub fn product_from_json(v: &Value) -> Result<Product, String> {
         r_acc: num("r_acc")?,
     };
     let mdp = Mdp::from_json(&v["mdp"].to_string()).map_err(|e| format!("MDP: {e}"))?;
-    let hoa = v["automaton"].as_str().ok_or("missing automaton")?;
-    let aut = from_hoa(hoa).map_err(|e| format!("automaton: {e}"))?;
+    let aut = automaton_from_json(&v["automaton"]).map_err(|e| format!("automaton: {e}"))?;
     Product::new(&mdp, &aut, mode, reward, DEFAULT_MAX_PAIRS).map_err(|e| e.to_string())
 }
 

@@ -27,6 +27,9 @@ pub enum ProductError {
     /// Reward parameters out of range.
     #[error("invalid reward parameters: {0}")]
     Reward(String),
+    /// The MDP is invalid.
+    #[error("invalid MDP: {0}")]
+    Mdp(String),
     /// The product would need too much memory.
     #[error("product too large: {states} states and {actions} state-action pairs exceed the limit of {limit}")]
     TooLarge {
@@ -142,6 +145,12 @@ impl Product {
         max_pairs: u64,
     ) -> Result<Product, ProductError> {
         reward.validate().map_err(ProductError::Reward)?;
+        // Canonical successor and label order, so that a product rebuilt from a saved MDP
+        // samples exactly like the original.
+        let mdp = &mdp
+            .clone()
+            .normalized()
+            .map_err(|e| ProductError::Mdp(e.to_string()))?;
         if aut.acceptance.as_generalized_buchi().is_none() {
             return Err(ProductError::Automaton(
                 "acceptance must be generalized Büchi (Inf(0)&...&Inf(k-1))".into(),

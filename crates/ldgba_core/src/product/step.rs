@@ -51,6 +51,11 @@ impl Product {
         self.act_start.len() as u32 - 1
     }
 
+    /// AP names of label `label` of MDP state `s`.
+    pub fn label_names(&self, s: u32, label: u32) -> &[String] {
+        &self.label_aps[(self.lab_start[s as usize] + label) as usize]
+    }
+
     /// Mask of all acceptance sets.
     pub fn all_sets(&self) -> u64 {
         self.all_sets
