@@ -40,7 +40,7 @@ impl Default for TrainConfig {
             },
             learning_rate: LearningRate::Polynomial(0.6),
             random_start: true,
-            zero_cost_exploration: 0.0,
+            zero_cost_exploration: 0.5,
             seed: 0,
         }
     }
