@@ -98,6 +98,10 @@ pub struct Trainer {
     cfg: TrainConfig,
     q: Vec<f64>,
     visits: Vec<u32>,
+    /// Cached max_u Q(x, u) and its argument per product state, so a step reads O(1)
+    /// entries instead of two full rows.
+    vmax: Vec<f64>,
+    amax: Vec<u32>,
     alpha: Vec<f64>,
     rng: Pcg64Mcg,
     episode: u64,
@@ -113,10 +117,25 @@ impl Trainer {
         let alpha = (0..ALPHA_TABLE)
             .map(|i| cfg.learning_rate.at((i as u32).max(1)))
             .collect();
+        let mut rng = Pcg64Mcg::seed_from_u64(cfg.seed);
+        let standard = product.mode == ProductMode::Standard;
+        let zeros = vec![0.0; n];
+        let amax = (0..product.num_states())
+            .map(|x| {
+                let (off, len) = product.row(x);
+                if len == 0 {
+                    0
+                } else {
+                    argmax(&product, x, &zeros[off..off + len], standard, &mut rng)
+                }
+            })
+            .collect();
         Ok(Trainer {
-            rng: Pcg64Mcg::seed_from_u64(cfg.seed),
-            q: vec![0.0; n],
+            rng,
+            q: zeros,
             visits: vec![0; n],
+            vmax: vec![0.0; product.num_states() as usize],
+            amax,
             alpha,
             product,
             cfg,
@@ -190,10 +209,11 @@ impl Trainer {
             let u = if self.rng.random::<f64>() < eps {
                 explore(p, x, len, self.cfg.zero_cost_exploration, &mut self.rng)
             } else {
-                argmax(p, x, &self.q[off..off + len], standard, &mut self.rng)
+                self.amax[x as usize]
             };
             let st = p.step(x, u, &mut self.rng);
-            let next_value = max_value(p, st.next, &self.q, standard);
+            // Sinks are never updated, so their cached value stays 0.
+            let next_value = self.vmax[st.next as usize];
             let i = off + u as usize;
             let n = self.visits[i].saturating_add(1);
             self.visits[i] = n;
@@ -202,7 +222,19 @@ impl Trainer {
                 None => self.cfg.learning_rate.at(n),
             };
             let target = st.reward + st.discount * next_value;
-            self.q[i] += a * (target - self.q[i]);
+            let v = self.q[i] + a * (target - self.q[i]);
+            self.q[i] = v;
+            let xi = x as usize;
+            if v > self.vmax[xi] || (v == self.vmax[xi] && self.amax[xi] == u) {
+                self.vmax[xi] = v;
+                self.amax[xi] = u;
+            } else if self.amax[xi] == u {
+                // The best action got worse: find the new best (ties at random).
+                let row = &self.q[off..off + len];
+                let b = argmax(p, x, row, standard, &mut self.rng);
+                self.amax[xi] = b;
+                self.vmax[xi] = row[b as usize];
+            }
             ret += st.reward;
             acc += st.earned as u32;
             viol += st.cost as f64;
@@ -265,19 +297,3 @@ pub(crate) fn argmax<R: Rng>(p: &Product, x: u32, row: &[f64], standard: bool, r
     arg
 }
 
-/// max_u Q(x, u) over allowed actions; 0 for a sink.
-#[inline]
-pub(crate) fn max_value(p: &Product, x: u32, q: &[f64], standard: bool) -> f64 {
-    let (off, len) = p.row(x);
-    let mut best = f64::NEG_INFINITY;
-    for (u, &v) in q[off..off + len].iter().enumerate() {
-        if (!standard || p.allowed(x, u as u32)) && v > best {
-            best = v;
-        }
-    }
-    if best == f64::NEG_INFINITY {
-        0.0
-    } else {
-        best
-    }
-}
