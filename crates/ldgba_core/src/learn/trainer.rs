@@ -38,7 +38,7 @@ impl Default for TrainConfig {
                 end: 0.05,
                 fraction: 0.5,
             },
-            learning_rate: LearningRate::Polynomial(0.6),
+            learning_rate: LearningRate::Polynomial(0.5),
             random_start: true,
             zero_cost_exploration: 0.5,
             seed: 0,
@@ -296,4 +296,3 @@ pub(crate) fn argmax<R: Rng>(p: &Product, x: u32, row: &[f64], standard: bool, r
     }
     arg
 }
-
