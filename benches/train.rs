@@ -60,18 +60,16 @@ fn bench(c: &mut Criterion) {
     for (name, p, horizon) in cases {
         let episodes = 200_000 / horizon as u64;
         g.throughput(Throughput::Elements(episodes * horizon as u64));
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                let cfg = TrainConfig {
-                    episodes,
-                    horizon,
-                    ..TrainConfig::default()
-                };
-                let mut t = Trainer::new(p.clone(), cfg).expect("config");
-                t.run(u64::MAX);
-                t.steps_done()
-            })
-        });
+        // Steady state late in training: one long run, a fixed small exploration rate.
+        let cfg = TrainConfig {
+            episodes: u64::MAX,
+            horizon,
+            exploration: Exploration::Constant(0.1),
+            ..TrainConfig::default()
+        };
+        let mut t = Trainer::new(p.clone(), cfg).expect("config");
+        t.run(10 * episodes);
+        g.bench_function(name, |b| b.iter(|| t.run(episodes)));
     }
     g.finish();
 }

@@ -198,22 +198,30 @@ impl Trainer {
     fn episode_once(&mut self) {
         let p = &*self.product;
         let eps = self.cfg.exploration.at(self.episode, self.cfg.episodes);
+        let zero = self.cfg.zero_cost_exploration;
         let standard = p.mode == ProductMode::Standard;
-        let mut x = p.sample_start(&mut self.rng, self.cfg.random_start);
+        let (mut sl, mut q, mut fr) = p.sample_start_parts(&mut self.rng, self.cfg.random_start);
+        let (mut x, mut off, mut len) = p.locate(sl, q, fr);
         let (mut ret, mut acc, mut viol, mut rounds) = (0.0, 0u32, 0.0, 0u32);
         for _ in 0..self.cfg.horizon {
-            let (off, len) = p.row(x);
-            if len == 0 || (standard && p.is_sink(x)) {
+            if len == 0 || (standard && p.free_count(sl, q) == 0) {
                 break;
             }
             let u = if self.rng.random::<f64>() < eps {
-                explore(p, x, len, self.cfg.zero_cost_exploration, &mut self.rng)
+                let free = standard || (zero > 0.0 && self.rng.random::<f64>() < zero);
+                let nf = if free { p.free_count(sl, q) } else { 0 };
+                if nf > 0 {
+                    p.free_action(sl, q, self.rng.random_range(0..nf))
+                } else {
+                    self.rng.random_range(0..len)
+                }
             } else {
                 self.amax[x as usize]
             };
-            let st = p.step(x, u, &mut self.rng);
+            let mv = p.transition(sl, q, fr, u, &mut self.rng);
+            let (x2, off2, len2) = p.locate(mv.sl, mv.q, mv.frontier);
             // Sinks are never updated, so their cached value stays 0.
-            let next_value = self.vmax[st.next as usize];
+            let next_value = self.vmax[x2 as usize];
             let i = off + u as usize;
             let n = self.visits[i].saturating_add(1);
             self.visits[i] = n;
@@ -221,7 +229,7 @@ impl Trainer {
                 Some(&a) => a,
                 None => self.cfg.learning_rate.at(n),
             };
-            let target = st.reward + st.discount * next_value;
+            let target = mv.reward + mv.discount * next_value;
             let v = self.q[i] + a * (target - self.q[i]);
             self.q[i] = v;
             let xi = x as usize;
@@ -230,17 +238,18 @@ impl Trainer {
                 self.amax[xi] = u;
             } else if self.amax[xi] == u {
                 // The best action got worse: find the new best (ties at random).
-                let row = &self.q[off..off + len];
+                let row = &self.q[off..off + len as usize];
                 let b = argmax(p, x, row, standard, &mut self.rng);
                 self.amax[xi] = b;
                 self.vmax[xi] = row[b as usize];
             }
-            ret += st.reward;
-            acc += st.earned as u32;
-            viol += st.cost as f64;
-            rounds += st.round as u32;
+            ret += mv.reward;
+            acc += mv.earned as u32;
+            viol += mv.cost as f64;
+            rounds += mv.round as u32;
             self.steps += 1;
-            x = st.next;
+            (sl, q, fr) = (mv.sl, mv.q, mv.frontier);
+            (x, off, len) = (x2, off2, len2);
         }
         self.stats.ret.push(ret);
         self.stats.accepting.push(acc);
@@ -248,29 +257,6 @@ impl Trainer {
         self.stats.rounds.push(rounds);
         self.episode += 1;
     }
-}
-
-/// A uniformly random allowed action, drawn among zero-cost ones with probability `zero`.
-#[inline]
-fn explore<R: Rng>(p: &Product, x: u32, len: usize, zero: f64, rng: &mut R) -> u32 {
-    let only_free = zero > 0.0 && rng.random::<f64>() < zero;
-    if only_free || p.mode == ProductMode::Standard {
-        // Reservoir sampling over the zero-cost actions avoids a temporary list.
-        let mut chosen = None;
-        let mut seen = 0u32;
-        for u in 0..len as u32 {
-            if p.action_cost(x, u) == 0 {
-                seen += 1;
-                if rng.random_range(0..seen) == 0 {
-                    chosen = Some(u);
-                }
-            }
-        }
-        if let Some(u) = chosen {
-            return u;
-        }
-    }
-    rng.random_range(0..len as u32)
 }
 
 /// Greedy action with ties broken uniformly at random.

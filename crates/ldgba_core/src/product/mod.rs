@@ -9,4 +9,4 @@ mod step;
 pub use config::{ProductMode, RewardConfig, RewardMode};
 pub use frontier::advance as advance_frontier;
 pub use product::{Product, ProductError, StateParts, Step, DEFAULT_MAX_PAIRS};
-pub use step::ActionKind;
+pub use step::{ActionKind, Moved};

@@ -105,6 +105,12 @@ pub struct Product {
     pub(crate) cost: Vec<u8>,
     /// Offset of the Q-row of (sl, q, t = 0); rows of one block have the same length.
     pub(crate) block_start: Vec<u64>,
+    /// Row length of each (sl, q) block.
+    pub(crate) block_len: Vec<u32>,
+    /// Zero-cost moves of automaton state q under letter l, at `free_start[q * n_letters + l]`.
+    pub(crate) free_start: Vec<u32>,
+    pub(crate) free_moves: Vec<u32>,
+    pub(crate) n_letters: u32,
     /// The MDP and automaton the product was built from (for saving and analysis).
     pub mdp: Mdp,
     /// The automaton.
@@ -243,6 +249,8 @@ impl Product {
         let mut eps_target = Vec::new();
         let mut cost_start = Vec::new();
         let mut cost = Vec::new();
+        let mut free_start = vec![0u32];
+        let mut free_moves = Vec::new();
         for st in &aut.states {
             for e in &st.edges {
                 move_target.push(e.target);
@@ -253,10 +261,14 @@ impl Product {
             eps_start.push(eps_target.len() as u32);
             cost_start.push(cost.len() as u32);
             for &l in &letters {
-                for e in &st.edges {
+                for (m, e) in st.edges.iter().enumerate() {
                     let w = e.guard.distance(l).unwrap_or(u32::MAX);
                     cost.push(w.min(255) as u8);
+                    if w == 0 {
+                        free_moves.push(m as u32);
+                    }
                 }
+                free_start.push(free_moves.len() as u32);
             }
         }
         let all_sets = aut.all_sets();
@@ -267,6 +279,7 @@ impl Product {
         };
         let n_sl = sl_state.len() as u64;
         let mut block_start = Vec::with_capacity((n_sl * n_q as u64) as usize);
+        let mut block_len = Vec::with_capacity((n_sl * n_q as u64) as usize);
         let mut off = 0u64;
         for &s in &sl_state {
             let na = (act_start[s as usize + 1] - act_start[s as usize]) as u64;
@@ -274,6 +287,7 @@ impl Product {
                 block_start.push(off);
                 let nm = (move_start[q + 1] - move_start[q]) as u64;
                 let ne = (eps_start[q + 1] - eps_start[q]) as u64;
+                block_len.push((na * nm + ne).min(u32::MAX as u64) as u32);
                 off += (na * nm + ne) * n_t as u64;
                 if off > max_pairs {
                     return Err(ProductError::TooLarge {
@@ -318,6 +332,10 @@ impl Product {
             cost_start,
             cost,
             block_start,
+            block_len,
+            free_start,
+            free_moves,
+            n_letters: letters.len() as u32,
             mdp: mdp.clone(),
             automaton: aut.clone(),
             action_names: mdp.action_names.clone(),

@@ -4,6 +4,27 @@ use super::config::ProductMode;
 use super::product::{Product, StateParts, Step};
 use rand::Rng;
 
+/// The result of a transition computed from state parts (the trainer's fast path).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Moved {
+    /// Next (state, label) index.
+    pub sl: u32,
+    /// Next automaton state.
+    pub q: u32,
+    /// Next frontier.
+    pub frontier: u64,
+    /// Reward of the move.
+    pub reward: f64,
+    /// Discount of the move.
+    pub discount: f64,
+    /// Violation cost.
+    pub cost: u32,
+    /// Whether the move earned.
+    pub earned: bool,
+    /// Whether the move completed a round.
+    pub round: bool,
+}
+
 /// What an action index of a product state stands for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ActionKind {
@@ -220,6 +241,106 @@ impl Product {
             );
         }
         super::frontier::advance(frontier, marks, self.all_sets)
+    }
+
+    /// Product state number, Q-row offset and row length of `(sl, q, frontier)`.
+    #[inline]
+    pub fn locate(&self, sl: u32, q: u32, frontier: u64) -> (u32, usize, u32) {
+        let block = (sl * self.n_q + q) as usize;
+        let len = self.block_len[block];
+        let t = self.t_index(frontier);
+        let x = block as u32 * self.n_t + t;
+        let off = self.block_start[block] as usize + t as usize * len as usize;
+        (x, off, len)
+    }
+
+    /// A start state as parts `(sl, q, frontier)`.
+    pub fn sample_start_parts<R: Rng>(&self, rng: &mut R, random_state: bool) -> (u32, u32, u64) {
+        let s = if random_state {
+            rng.random_range(0..self.num_mdp_states())
+        } else {
+            self.s0
+        };
+        (self.sample_label(rng, s), self.q0, self.all_sets)
+    }
+
+    /// Number of zero-cost actions of `(sl, q)` (the allowed actions of the standard product).
+    #[inline]
+    pub fn free_count(&self, sl: u32, q: u32) -> u32 {
+        let (na, nf, ne) = self.free_shape(sl, q);
+        na * nf + ne
+    }
+
+    #[inline]
+    fn free_shape(&self, sl: u32, q: u32) -> (u32, u32, u32) {
+        let s = self.sl_state[sl as usize] as usize;
+        let na = self.act_start[s + 1] - self.act_start[s];
+        let fi = (q * self.n_letters + self.lab_letter[sl as usize]) as usize;
+        let nf = self.free_start[fi + 1] - self.free_start[fi];
+        let ne = self.eps_start[q as usize + 1] - self.eps_start[q as usize];
+        (na, nf, ne)
+    }
+
+    /// The `r`-th zero-cost action of `(sl, q)`, `r < free_count(sl, q)`.
+    #[inline]
+    pub fn free_action(&self, sl: u32, q: u32, r: u32) -> u32 {
+        let (na, nf, _) = self.free_shape(sl, q);
+        let nm = self.n_moves(q);
+        if r < na * nf {
+            let fi = (q * self.n_letters + self.lab_letter[sl as usize]) as usize;
+            let m = self.free_moves[self.free_start[fi] as usize + (r % nf) as usize];
+            (r / nf) * nm + m
+        } else {
+            na * nm + (r - na * nf)
+        }
+    }
+
+    /// Sample a transition of action `u` from `(sl, q, frontier)`.
+    #[inline]
+    pub fn transition<R: Rng>(&self, sl: u32, q: u32, frontier: u64, u: u32, rng: &mut R) -> Moved {
+        let s = self.sl_state[sl as usize] as usize;
+        let first = self.act_start[s];
+        let na = self.act_start[s + 1] - first;
+        let nm = self.n_moves(q);
+        if u >= na * nm {
+            let e = self.eps_start[q as usize] + (u - na * nm);
+            let (reward, discount) = self.reward.reward(false, 0);
+            return Moved {
+                sl,
+                q: self.eps_target[e as usize],
+                frontier,
+                reward,
+                discount,
+                cost: 0,
+                earned: false,
+                round: false,
+            };
+        }
+        let (action, edge) = (u / nm, u % nm);
+        let c = (first + action) as usize;
+        let a = self.succ_start[c] as usize;
+        let b = self.succ_start[c + 1] as usize;
+        let s2 = if b - a == 1 {
+            self.succ_state[a]
+        } else {
+            self.succ_state[a + sample(&self.succ_cum[a..b], rng.random::<f64>())]
+        };
+        let sl2 = self.sample_label(rng, s2);
+        let m = (self.move_start[q as usize] + edge) as usize;
+        let letter = self.lab_letter[sl as usize];
+        let w = self.cost[(self.cost_start[q as usize] + letter * nm + edge) as usize] as u32;
+        let (t2, earned, round) = self.advance_frontier(frontier, self.move_marks[m]);
+        let (reward, discount) = self.reward.reward(earned, w);
+        Moved {
+            sl: sl2,
+            q: self.move_target[m],
+            frontier: t2,
+            reward,
+            discount,
+            cost: w,
+            earned,
+            round,
+        }
     }
 
     /// Sample one step from state `x` with action `u`.
