@@ -3,23 +3,10 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use ldgba_core::learn::{Exploration, TrainConfig, Trainer};
-use ldgba_core::mdp::{lcrl_bench_grid, unicycle, GridMap, Mdp, LCRL_BENCH_TASK};
+use ldgba_core::mdp::{lcrl_bench_grid, paper_case1, Mdp, LCRL_BENCH_TASK, PAPER_CASE1_TASK};
 use ldgba_core::product::{Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
 use ldgba_core::{translate, TranslateOptions};
 use std::sync::Arc;
-
-fn case1() -> Mdp {
-    let map = ". . . . B3\n. O . . .\n. . S . .\n. . . o .\nB1 . . . B2";
-    let legend: Vec<(String, Vec<(String, f64)>)> = vec![
-        ("B1".into(), vec![("b1".into(), 1.0)]),
-        ("B2".into(), vec![("b2".into(), 1.0)]),
-        ("B3".into(), vec![("b3".into(), 1.0)]),
-        ("S".into(), vec![("sply".into(), 0.8)]),
-        ("O".into(), vec![("obs".into(), 1.0)]),
-        ("o".into(), vec![("obs".into(), 0.1)]),
-    ];
-    unicycle(&GridMap::parse(map, &legend).expect("map"), (0, 0, 0)).expect("mdp")
-}
 
 fn product(mdp: &Mdp, task: &str) -> Arc<Product> {
     let aut = translate(task, &TranslateOptions::default()).expect("task");
@@ -37,7 +24,7 @@ fn bench(c: &mut Criterion) {
     let cases = vec![
         (
             "case1",
-            product(&case1(), "GF b1 & GF b2 & GF b3 & G !obs"),
+            product(&paper_case1().expect("case 1"), PAPER_CASE1_TASK),
             100,
         ),
         (

@@ -5,7 +5,7 @@
 
 use ldgba_core::analysis::{policy_value, start_states, value_iteration};
 use ldgba_core::learn::{Exploration, LearningRate, Policy, TrainConfig, Trainer};
-use ldgba_core::mdp::{unicycle, GridMap};
+use ldgba_core::mdp::{paper_case1, PAPER_CASE1_TASK};
 use ldgba_core::product::{Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
 use ldgba_core::{translate, TranslateOptions};
 use std::sync::Arc;
@@ -20,22 +20,8 @@ fn main() {
     let zero = num(4, 0.0);
     let seeds = num(5, 3.0) as u64;
     let random_start = args.get(6).map(|s| s != "fixed").unwrap_or(true);
-    let map = ". . . . B3\n. O . . .\n. . S . .\n. . . o .\nB1 . . . B2";
-    let legend: Vec<(String, Vec<(String, f64)>)> = vec![
-        ("B1".into(), vec![("b1".into(), 1.0)]),
-        ("B2".into(), vec![("b2".into(), 1.0)]),
-        ("B3".into(), vec![("b3".into(), 1.0)]),
-        ("S".into(), vec![("sply".into(), 0.8)]),
-        ("O".into(), vec![("obs".into(), 1.0)]),
-        ("o".into(), vec![("obs".into(), 0.1)]),
-    ];
-    let grid = GridMap::parse(map, &legend).expect("map");
-    let mdp = unicycle(&grid, (0, 0, 0)).expect("mdp");
-    let aut = translate(
-        "GF b1 & GF b2 & GF b3 & G !obs",
-        &TranslateOptions::default(),
-    )
-    .expect("formula");
+    let mdp = paper_case1().expect("case 1");
+    let aut = translate(PAPER_CASE1_TASK, &TranslateOptions::default()).expect("formula");
     let reward = RewardConfig::default();
     let p = Arc::new(
         Product::new(&mdp, &aut, ProductMode::Relaxed, reward, DEFAULT_MAX_PAIRS).expect("product"),

@@ -4,7 +4,7 @@
 //! panic on it: the lints below are denied for the whole module, tests excepted.
 #![deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
-mod bench_grid;
+mod benchmarks;
 mod error;
 mod grid;
 mod grid_world;
@@ -13,7 +13,7 @@ mod model;
 mod office;
 mod validate;
 
-pub use bench_grid::{lcrl_bench_grid, LCRL_BENCH_TASK};
+pub use benchmarks::{lcrl_bench_grid, paper_case1, LCRL_BENCH_TASK, PAPER_CASE1_TASK};
 pub use error::{MdpError, MAX_APS, MAX_STATES, MAX_UNCERTAIN_APS, SUM_TOLERANCE};
 pub use grid::GridMap;
 pub use grid_world::{csrl_grid, slippery_lcrl, unicycle};

@@ -303,21 +303,9 @@ impl Product {
         let na = self.act_start[s + 1] - first;
         let nm = self.n_moves(q);
         if u >= na * nm {
-            let e = self.eps_start[q as usize] + (u - na * nm);
-            let (reward, discount) = self.reward.reward(false, 0);
-            return Moved {
-                sl,
-                q: self.eps_target[e as usize],
-                frontier,
-                reward,
-                discount,
-                cost: 0,
-                earned: false,
-                round: false,
-            };
+            return self.jump_effect(sl, q, frontier, u - na * nm);
         }
-        let (action, edge) = (u / nm, u % nm);
-        let c = (first + action) as usize;
+        let c = (first + u / nm) as usize;
         let a = self.succ_start[c] as usize;
         let b = self.succ_start[c + 1] as usize;
         let s2 = if b - a == 1 {
@@ -325,14 +313,49 @@ impl Product {
         } else {
             self.succ_state[a + sample(&self.succ_cum[a..b], rng.random::<f64>())]
         };
-        let sl2 = self.sample_label(rng, s2);
+        let mut mv = self.edge_effect(sl, q, frontier, u % nm);
+        mv.sl = self.sample_label(rng, s2);
+        mv
+    }
+
+    /// Sample one step from state `x` with action `u`.
+    #[inline]
+    pub fn step<R: Rng>(&self, x: u32, u: u32, rng: &mut R) -> Step {
+        let p = self.decode_raw(x);
+        let mv = self.transition(p.0, p.1, p.2, u, rng);
+        Step {
+            next: self.encode_sl(mv.sl, mv.q, mv.frontier),
+            reward: mv.reward,
+            discount: mv.discount,
+            cost: mv.cost,
+            earned: mv.earned,
+            round: mv.round,
+        }
+    }
+
+    /// `(sl, q, frontier)` of a product state.
+    #[inline]
+    fn decode_raw(&self, x: u32) -> (u32, u32, u64) {
+        let rest = x / self.n_t;
+        (
+            rest / self.n_q,
+            rest % self.n_q,
+            self.frontier_of(x % self.n_t),
+        )
+    }
+
+    /// Effect of automaton edge `edge` of `q` read under the label of `sl`: the target, the
+    /// new frontier and the reward (the MDP successor is sampled or enumerated by the caller).
+    #[inline]
+    fn edge_effect(&self, sl: u32, q: u32, frontier: u64, edge: u32) -> Moved {
         let m = (self.move_start[q as usize] + edge) as usize;
         let letter = self.lab_letter[sl as usize];
+        let nm = self.n_moves(q);
         let w = self.cost[(self.cost_start[q as usize] + letter * nm + edge) as usize] as u32;
         let (t2, earned, round) = self.advance_frontier(frontier, self.move_marks[m]);
         let (reward, discount) = self.reward.reward(earned, w);
         Moved {
-            sl: sl2,
+            sl,
             q: self.move_target[m],
             frontier: t2,
             reward,
@@ -343,113 +366,60 @@ impl Product {
         }
     }
 
-    /// Sample one step from state `x` with action `u`.
+    /// Effect of an ε-jump: the automaton moves, nothing else changes, nothing is earned.
     #[inline]
-    pub fn step<R: Rng>(&self, x: u32, u: u32, rng: &mut R) -> Step {
-        let rest = x / self.n_t;
-        let frontier = self.frontier_of(x % self.n_t);
-        let q = rest % self.n_q;
-        let sl = rest / self.n_q;
-        match self.action_kind(x, u) {
-            ActionKind::Epsilon { target } => {
-                let (reward, discount) = self.reward.reward(false, 0);
-                Step {
-                    next: self.encode_sl(sl, target, frontier),
-                    reward,
-                    discount,
-                    cost: 0,
-                    earned: false,
-                    round: false,
-                }
-            }
-            ActionKind::Move { action, edge } => {
-                let s = self.sl_state[sl as usize];
-                let c = (self.act_start[s as usize] + action) as usize;
-                let a = self.succ_start[c] as usize;
-                let b = self.succ_start[c + 1] as usize;
-                let s2 = if b - a == 1 {
-                    self.succ_state[a]
-                } else {
-                    self.succ_state[a + sample(&self.succ_cum[a..b], rng.random::<f64>())]
-                };
-                let sl2 = self.sample_label(rng, s2);
-                let m = (self.move_start[q as usize] + edge) as usize;
-                let letter = self.lab_letter[sl as usize];
-                let w = self.cost
-                    [(self.cost_start[q as usize] + letter * self.n_moves(q) + edge) as usize]
-                    as u32;
-                let (t2, earned, round) = self.advance_frontier(frontier, self.move_marks[m]);
-                let (reward, discount) = self.reward.reward(earned, w);
-                Step {
-                    next: self.encode_sl(sl2, self.move_target[m], t2),
-                    reward,
-                    discount,
-                    cost: w,
-                    earned,
-                    round,
-                }
-            }
+    fn jump_effect(&self, sl: u32, q: u32, frontier: u64, k: u32) -> Moved {
+        let e = self.eps_start[q as usize] + k;
+        let (reward, discount) = self.reward.reward(false, 0);
+        Moved {
+            sl,
+            q: self.eps_target[e as usize],
+            frontier,
+            reward,
+            discount,
+            cost: 0,
+            earned: false,
+            round: false,
         }
     }
 
     /// All outcomes of action `u` in `x` with their probabilities (for exact analysis).
     pub fn outcomes(&self, x: u32, u: u32) -> Vec<(f64, Step)> {
-        let rest = x / self.n_t;
-        let frontier = self.frontier_of(x % self.n_t);
-        let q = rest % self.n_q;
-        let sl = rest / self.n_q;
-        match self.action_kind(x, u) {
-            ActionKind::Epsilon { target } => {
-                let (reward, discount) = self.reward.reward(false, 0);
-                vec![(
-                    1.0,
-                    Step {
-                        next: self.encode_sl(sl, target, frontier),
-                        reward,
-                        discount,
-                        cost: 0,
-                        earned: false,
-                        round: false,
-                    },
-                )]
-            }
-            ActionKind::Move { action, edge } => {
-                let s = self.sl_state[sl as usize];
-                let c = (self.act_start[s as usize] + action) as usize;
-                let m = (self.move_start[q as usize] + edge) as usize;
-                let letter = self.lab_letter[sl as usize];
-                let w = self.cost
-                    [(self.cost_start[q as usize] + letter * self.n_moves(q) + edge) as usize]
-                    as u32;
-                let (t2, earned, round) = self.advance_frontier(frontier, self.move_marks[m]);
-                let (reward, discount) = self.reward.reward(earned, w);
-                let mut out = Vec::new();
-                let (a, b) = (self.succ_start[c] as usize, self.succ_start[c + 1] as usize);
-                for i in a..b {
-                    let p_s = prob_of(&self.succ_cum, a, i);
-                    let s2 = self.succ_state[i];
-                    let (la, lb) = (
-                        self.lab_start[s2 as usize] as usize,
-                        self.lab_start[s2 as usize + 1] as usize,
-                    );
-                    for j in la..lb {
-                        let p_l = prob_of(&self.lab_cum, la, j);
-                        out.push((
-                            p_s * p_l,
-                            Step {
-                                next: self.encode_sl(j as u32, self.move_target[m], t2),
-                                reward,
-                                discount,
-                                cost: w,
-                                earned,
-                                round,
-                            },
-                        ));
-                    }
-                }
-                out
+        let (sl, q, frontier) = self.decode_raw(x);
+        let to_step = |mv: Moved| Step {
+            next: self.encode_sl(mv.sl, mv.q, mv.frontier),
+            reward: mv.reward,
+            discount: mv.discount,
+            cost: mv.cost,
+            earned: mv.earned,
+            round: mv.round,
+        };
+        let s = self.sl_state[sl as usize] as usize;
+        let na = self.act_start[s + 1] - self.act_start[s];
+        let nm = self.n_moves(q);
+        if u >= na * nm {
+            return vec![(1.0, to_step(self.jump_effect(sl, q, frontier, u - na * nm)))];
+        }
+        let c = (self.act_start[s] + u / nm) as usize;
+        let effect = self.edge_effect(sl, q, frontier, u % nm);
+        let mut out = Vec::new();
+        let (a, b) = (self.succ_start[c] as usize, self.succ_start[c + 1] as usize);
+        for i in a..b {
+            let p_s = prob_of(&self.succ_cum, a, i);
+            let s2 = self.succ_state[i] as usize;
+            let (la, lb) = (self.lab_start[s2] as usize, self.lab_start[s2 + 1] as usize);
+            for j in la..lb {
+                let p_l = prob_of(&self.lab_cum, la, j);
+                out.push((
+                    p_s * p_l,
+                    to_step(Moved {
+                        sl: j as u32,
+                        ..effect
+                    }),
+                ));
             }
         }
+        out
     }
 }
 

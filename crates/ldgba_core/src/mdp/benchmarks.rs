@@ -1,9 +1,10 @@
-//! The slippery-grid benchmark shared with LCRL comparisons: bases in three corners and an
-//! unsafe block in the middle, task `GF base1 & GF base2 & GF base3 & G !unsafe`.
+//! Fixed benchmark MDPs for benches and examples: the paper's case-1 grid (SPEC §9) and the
+//! slippery grid shared with LCRL comparisons (bases in three corners, an unsafe block in the
+//! middle, task `GF base1 & GF base2 & GF base3 & G !unsafe`).
 
 use super::error::MdpError;
 use super::grid::GridMap;
-use super::grid_world::slippery_lcrl;
+use super::grid_world::{slippery_lcrl, unicycle};
 use super::model::Mdp;
 
 /// The benchmark task.
@@ -43,4 +44,23 @@ pub fn lcrl_bench_grid(n: usize, slip: f64) -> Result<Mdp, MdpError> {
     ];
     let map = GridMap::parse(&text, &legend)?;
     slippery_lcrl(&map, (n - 1, n - 1), slip)
+}
+
+/// The paper's case-1 task.
+pub const PAPER_CASE1_TASK: &str = "GF b1 & GF b2 & GF b3 & G !obs";
+
+/// The paper's case-1 world (SPEC §9): 5×5 unicycle grid, bases at (4,0), (4,4), (0,4), supply
+/// at (2,2) with probability 0.8, obstacles at (1,1) (certain) and (3,3) (0.1), start (0,0)
+/// heading east.
+pub fn paper_case1() -> Result<Mdp, MdpError> {
+    let map = ". . . . B3\n. O . . .\n. . S . .\n. . . o .\nB1 . . . B2";
+    let legend: Vec<(String, Vec<(String, f64)>)> = vec![
+        ("B1".into(), vec![("b1".into(), 1.0)]),
+        ("B2".into(), vec![("b2".into(), 1.0)]),
+        ("B3".into(), vec![("b3".into(), 1.0)]),
+        ("S".into(), vec![("sply".into(), 0.8)]),
+        ("O".into(), vec![("obs".into(), 1.0)]),
+        ("o".into(), vec![("obs".into(), 0.1)]),
+    ];
+    unicycle(&GridMap::parse(map, &legend)?, (0, 0, 0))
 }
