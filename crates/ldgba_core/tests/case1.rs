@@ -1,0 +1,62 @@
+//! The paper's case 1 with the default schedules: a reduced budget (2·10^7 steps, a fixed
+//! seed) already learns a policy within 1% of the exact optimum that tours the bases and never
+//! enters an obstacle. (The full budget of the scenario is 3·10^7 steps.)
+
+use ldgba_core::analysis::{policy_value, start_states, value_iteration};
+use ldgba_core::learn::{Policy, TrainConfig, Trainer};
+use ldgba_core::mdp::{paper_case1, PAPER_CASE1_TASK};
+use ldgba_core::product::{Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
+use ldgba_core::{translate, TranslateOptions};
+use std::sync::Arc;
+
+#[test]
+fn case1_defaults_reach_the_optimum() {
+    let mdp = paper_case1().unwrap();
+    let aut = translate(PAPER_CASE1_TASK, &TranslateOptions::default()).unwrap();
+    let p = Arc::new(
+        Product::new(
+            &mdp,
+            &aut,
+            ProductMode::Relaxed,
+            RewardConfig::default(),
+            DEFAULT_MAX_PAIRS,
+        )
+        .unwrap(),
+    );
+    let starts = start_states(&p, true);
+    let opt = value_iteration(&p, &starts, 1e-9, 100_000);
+    let x0 = *starts
+        .iter()
+        .find(|&&x| p.decode(x).s == mdp.initial)
+        .unwrap();
+    let cfg = TrainConfig {
+        episodes: 200_000,
+        horizon: 100,
+        seed: 1,
+        ..TrainConfig::default()
+    };
+    let mut t = Trainer::new(p.clone(), cfg).unwrap();
+    t.run(u64::MAX);
+    let pol = Policy::greedy(p.clone(), t.q(), 1);
+    let v = policy_value(&p, &pol.actions, &starts, 1e-9, 100_000);
+    let (learned, best) = (v[x0 as usize], opt.values[x0 as usize]);
+    assert!(
+        learned >= 0.99 * best,
+        "learned {learned} vs optimum {best}"
+    );
+    let roll = pol.rollout(10_000, 7);
+    let seen = |ap: &str| {
+        roll.iter()
+            .filter(|r| p.label_names(r.s, r.label).iter().any(|a| a == ap))
+            .count()
+    };
+    assert_eq!(seen("obs"), 0);
+    for b in ["b1", "b2", "b3"] {
+        assert!(seen(b) >= 500, "{b} visited only {} times", seen(b));
+    }
+    assert_eq!(
+        roll.iter().map(|r| r.cost).sum::<u32>(),
+        0,
+        "the policy fakes labels"
+    );
+}
