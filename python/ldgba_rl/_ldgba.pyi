@@ -1,7 +1,11 @@
 """Type stubs of the Rust extension ``ldgba_rl._ldgba`` (hand-written, keep in step)."""
 
-from collections.abc import Iterable
-from typing import Literal, TypeAlias, final
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any, Literal, TypeAlias, final
+
+import numpy as np
+import numpy.typing as npt
 
 __version__: str
 
@@ -37,12 +41,35 @@ class TranslateError(LdgbaError):
     """The translation failed for another reason (too many APs or acceptance sets)."""
 
 class UnknownApError(LdgbaError):
-    """A letter names an AP the automaton does not know."""
+    """An AP name is not known (to the automaton or the MDP)."""
 
     ap: str
     """The unknown name."""
     aps: list[str]
-    """The automaton's APs."""
+    """The known APs."""
+
+class MdpError(LdgbaError):
+    """An MDP is invalid or its JSON or map is malformed; the message says where.
+
+    JSON errors carry ``line`` and ``column``, map errors ``row`` and ``column``."""
+
+class ProductError(LdgbaError):
+    """A product cannot be built: unsuitable automaton, invalid MDP, or too large."""
+
+class TrainError(LdgbaError):
+    """A hyper-parameter (reward, discount, schedule, episodes, horizon, threads) is invalid."""
+
+class PolicyFileError(LdgbaError):
+    """A policy file cannot be written or read."""
+
+    path: str
+    """The file."""
+
+_Legend: TypeAlias = Mapping[str, Mapping[str, float]]
+"""Per map symbol (or region name), the probability of each AP in its label."""
+_Schedule: TypeAlias = Mapping[str, Any] | str
+"""A schedule dict such as ``{"kind": "linear", "start": 1.0, "end": 0.05, "fraction": 0.5}``."""
+_Path: TypeAlias = str | os.PathLike[str]
 
 @final
 class Formula:
@@ -111,3 +138,242 @@ class Automaton:
         """Letter edges of a state as ``(target, guard text, acceptance sets)``."""
     def epsilon_targets(self, state: int) -> list[int]:
         """Targets of the ε-jumps of a state."""
+
+def normalize_schedule(
+    which: Literal["exploration", "learning_rate"], spec: _Schedule
+) -> dict[str, Any]:
+    """Check a schedule dict and return it in canonical form; raises ``TrainError``."""
+
+@final
+class MDP:
+    """A probabilistic labeled MDP (SPEC §5); immutable."""
+
+    @staticmethod
+    def from_json(text: str) -> MDP:
+        """Read the JSON schema of SPEC §5; raises ``MdpError``."""
+    @staticmethod
+    def unicycle_grid(
+        map: str, legend: _Legend, start: Sequence[int], refine: int = 1
+    ) -> MDP:
+        """The paper's unicycle robot; ``start`` is (row, col[, heading]) on the map as written."""
+    @staticmethod
+    def slippery_grid(
+        map: str, legend: _Legend, start: Sequence[int], p: float, refine: int = 1
+    ) -> MDP:
+        """LCRL's slippery grid (actions right, up, left, down, stay)."""
+    @staticmethod
+    def csrl_grid(
+        map: str, legend: _Legend, start: Sequence[int], p: float, refine: int = 1
+    ) -> MDP:
+        """csrl's grid (the intended move with ``p``, else a perpendicular one)."""
+    @staticmethod
+    def region_graph(
+        regions: _Legend, edges: Iterable[tuple[str, str]], start: str, success: float = 0.9
+    ) -> MDP:
+        """Regions with label legends, connected by undirected edges."""
+    @staticmethod
+    def office(doors_closed: Sequence[str] = ()) -> MDP:
+        """The paper's office (SPEC §9 case 4)."""
+    def to_json(self) -> str:
+        """JSON text in the schema of SPEC §5."""
+    @property
+    def num_states(self) -> int:
+        """Number of states."""
+    @property
+    def num_choices(self) -> int:
+        """Number of (state, action) pairs."""
+    @property
+    def num_transitions(self) -> int:
+        """Number of stored transitions."""
+    @property
+    def aps(self) -> list[str]:
+        """AP names."""
+    @property
+    def state_names(self) -> list[str]:
+        """One name per state."""
+    @property
+    def action_names(self) -> list[str]:
+        """The action alphabet."""
+    @property
+    def initial_state(self) -> int:
+        """The start state."""
+    def labels(self, state: int) -> list[tuple[list[str], float]]:
+        """The label distribution of a state."""
+    def actions(self, state: int) -> list[str]:
+        """Names of the actions enabled in a state."""
+    def successors(self, state: int, action: str) -> list[tuple[int, float]]:
+        """Successors of an action as (state, probability) pairs."""
+    def __reduce__(self) -> tuple[Any, tuple[str]]: ...
+
+@final
+class RelaxedProduct:
+    """The product MDP of SPEC §6, compiled for learning; immutable."""
+
+    def __new__(
+        cls,
+        mdp: MDP,
+        automaton: Automaton,
+        mode: Literal["relaxed", "standard", "plain"] = "relaxed",
+        reward: Literal["multi-discount", "paper"] = "multi-discount",
+        beta: float = 1.0,
+        gamma: float = 0.999,
+        gamma_b: float = 0.9,
+        r_acc: float = 10.0,
+        max_pairs: int = 134217728,
+    ) -> RelaxedProduct: ...
+    @property
+    def num_states(self) -> int:
+        """Number of product states."""
+    @property
+    def num_pairs(self) -> int:
+        """Number of state-action pairs."""
+    @property
+    def num_mdp_states(self) -> int:
+        """Number of MDP states."""
+    @property
+    def num_automaton_states(self) -> int:
+        """Number of automaton states."""
+    @property
+    def num_acceptance_sets(self) -> int:
+        """Number of acceptance sets."""
+    @property
+    def mode(self) -> str:
+        """"relaxed", "standard" or "plain"."""
+    @property
+    def reward(self) -> str:
+        """"multi-discount" or "paper"."""
+    @property
+    def beta(self) -> float:
+        """Weight of the violation cost."""
+    @property
+    def gamma(self) -> float:
+        """Discount of non-earning moves."""
+    @property
+    def gamma_b(self) -> float:
+        """Discount of earning moves (multi-discount)."""
+    @property
+    def r_acc(self) -> float:
+        """Accepting reward (paper)."""
+    @property
+    def mdp(self) -> MDP:
+        """The MDP."""
+    @property
+    def automaton(self) -> Automaton:
+        """The automaton."""
+    def decode(self, x: int) -> tuple[int, int, int, int]:
+        """``(s, label_index, q, frontier)`` of a product state."""
+    def encode(self, s: int, label: int, q: int, frontier: int) -> int:
+        """The product state of its parts."""
+    def label_names(self, s: int, label: int) -> list[str]:
+        """AP names of a label of an MDP state."""
+    def row(self, x: int) -> tuple[int, int]:
+        """Offset and length of the Q-row of a product state."""
+    def action_info(self, x: int, u: int) -> tuple[str, str | None, int, int]:
+        """``(kind, MDP action, edge or ε target, cost)`` of an action."""
+
+class Trainer:
+    """One Q-learning run; ``run`` continues it chunk by chunk."""
+
+    def __new__(
+        cls,
+        product: RelaxedProduct,
+        *,
+        episodes: int,
+        horizon: int,
+        seed: int = 0,
+        exploration: _Schedule | None = None,
+        learning_rate: _Schedule | None = None,
+        random_start: bool = True,
+        zero_cost_exploration: float = 0.5,
+    ) -> Trainer: ...
+    def run(self, n: int) -> int:
+        """Run up to ``n`` more episodes with the GIL released; returns how many ran."""
+    @property
+    def q(self) -> npt.NDArray[np.float64]:
+        """A copy of the Q-table."""
+    @property
+    def visits(self) -> npt.NDArray[np.uint32]:
+        """A copy of the visit counts."""
+    def stats(self, start: int = 0) -> dict[str, np.ndarray]:
+        """Per-episode ``return``, ``accepting``, ``violation``, ``rounds`` from ``start`` on."""
+    @property
+    def steps_done(self) -> int:
+        """Steps taken so far."""
+    @property
+    def episodes_done(self) -> int:
+        """Episodes completed so far."""
+    @property
+    def finished(self) -> bool:
+        """Whether every configured episode has run."""
+    @property
+    def config(self) -> dict[str, Any]:
+        """The hyper-parameters."""
+    @property
+    def product(self) -> RelaxedProduct:
+        """The product being learned on."""
+    def greedy_policy(self, seed: int = 0) -> Policy:
+        """The greedy policy of the current Q-table."""
+
+class TrainerGroup:
+    """Independent runs, one per seed, advanced in parallel."""
+
+    def __new__(
+        cls,
+        product: RelaxedProduct,
+        *,
+        seeds: Sequence[int],
+        episodes: int,
+        horizon: int,
+        exploration: _Schedule | None = None,
+        learning_rate: _Schedule | None = None,
+        random_start: bool = True,
+        zero_cost_exploration: float = 0.5,
+    ) -> TrainerGroup: ...
+    def run(self, n: int, threads: int | None = None) -> int:
+        """Run up to ``n`` more episodes of every run; returns the episodes advanced."""
+    @property
+    def steps_done(self) -> int:
+        """Total steps of all runs."""
+    @property
+    def episodes_done(self) -> int:
+        """Episodes completed by every run."""
+    @property
+    def finished(self) -> bool:
+        """Whether every run has finished."""
+    def take_trainers(self) -> list[Trainer]:
+        """The runs as separate trainers; the group is empty after."""
+    def __len__(self) -> int: ...
+
+@final
+class Policy:
+    """A deterministic policy on a product."""
+
+    def save(self, path: _Path) -> None:
+        """Write the policy file atomically; raises ``PolicyFileError``."""
+    @staticmethod
+    def load(path: _Path) -> Policy:
+        """Read a policy file; raises ``PolicyFileError``."""
+    def to_json(self) -> str:
+        """The policy file's content."""
+    @staticmethod
+    def from_json(text: str) -> Policy:
+        """Read a policy from ``to_json`` text."""
+    def __reduce__(self) -> tuple[Any, tuple[str]]: ...
+    def rollout(self, steps: int, seed: int = 0) -> dict[str, np.ndarray]:
+        """Follow the policy from the start state: numpy arrays per step."""
+    @property
+    def actions(self) -> npt.NDArray[np.uint32]:
+        """The action of every product state."""
+    @property
+    def product(self) -> RelaxedProduct:
+        """The product the policy acts on."""
+    @property
+    def state_names(self) -> list[str]:
+        """MDP state names."""
+    @property
+    def action_names(self) -> list[str]:
+        """MDP action names."""
+    def label_names(self, s: int, label: int) -> list[str]:
+        """AP names of a real label."""
+    def step_labels(self, rollout: Mapping[str, Any]) -> list[list[str]]:
+        """AP names of the real label at every step of a rollout."""

@@ -43,6 +43,16 @@ fn mark_list(marks: u64) -> Vec<u32> {
 }
 
 impl PyAutomaton {
+    /// Wrap a core automaton (for products and policies that hand theirs back to Python).
+    pub fn from_core(inner: Automaton) -> Self {
+        PyAutomaton { inner }
+    }
+
+    /// The core automaton, for building products.
+    pub fn core(&self) -> &Automaton {
+        &self.inner
+    }
+
     /// The state at a Python index, or `IndexError`.
     fn state(&self, state: i64) -> PyResult<&ldgba_core::State> {
         usize::try_from(state)

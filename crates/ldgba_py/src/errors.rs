@@ -6,6 +6,9 @@ use std::convert::Infallible;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use ldgba_core::automaton::HoaError as CoreHoaError;
+use ldgba_core::learn::PolicyFileError as CorePolicyFileError;
+use ldgba_core::mdp::MdpError as CoreMdpError;
+use ldgba_core::product::ProductError as CoreProductError;
 use ldgba_core::{ParseError as CoreParseError, TranslateError as CoreTranslateError};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
@@ -45,7 +48,31 @@ create_exception!(
     ldgba_rl,
     UnknownApError,
     LdgbaError,
-    "A letter names an AP the automaton does not know; `ap` is the name, `aps` the known ones."
+    "An AP name is not known (to the automaton or the MDP); `ap` is the name, `aps` the known ones."
+);
+create_exception!(
+    ldgba_rl,
+    MdpError,
+    LdgbaError,
+    "An MDP is invalid or its JSON or map is malformed; the message names the state, action or position."
+);
+create_exception!(
+    ldgba_rl,
+    ProductError,
+    LdgbaError,
+    "A product cannot be built: unsuitable automaton, invalid MDP, or too large."
+);
+create_exception!(
+    ldgba_rl,
+    TrainError,
+    LdgbaError,
+    "A hyper-parameter (reward, discount, schedule, episodes, horizon, threads) is invalid."
+);
+create_exception!(
+    ldgba_rl,
+    PolicyFileError,
+    LdgbaError,
+    "A policy file cannot be written or read; `path` is the file."
 );
 
 /// Every error the core can return, so that one `From` impl maps them all to exceptions.
@@ -57,6 +84,32 @@ pub enum CoreError {
     Hoa(CoreHoaError),
     /// A translation failure.
     Translate(CoreTranslateError),
+    /// An invalid MDP, MDP JSON or grid map.
+    Mdp(CoreMdpError),
+    /// A product that cannot be built.
+    Product(CoreProductError),
+    /// A policy file that cannot be written or read.
+    PolicyFile(CorePolicyFileError),
+    /// Invalid training hyper-parameters, as the core's validation explains them.
+    Train(String),
+}
+
+impl From<CoreMdpError> for CoreError {
+    fn from(e: CoreMdpError) -> Self {
+        CoreError::Mdp(e)
+    }
+}
+
+impl From<CoreProductError> for CoreError {
+    fn from(e: CoreProductError) -> Self {
+        CoreError::Product(e)
+    }
+}
+
+impl From<CorePolicyFileError> for CoreError {
+    fn from(e: CorePolicyFileError) -> Self {
+        CoreError::PolicyFile(e)
+    }
 }
 
 impl From<CoreParseError> for CoreError {
@@ -106,22 +159,63 @@ impl From<CoreError> for PyErr {
                 })
             }
             CoreError::Translate(t) => TranslateError::new_err(t.to_string()),
+            CoreError::Mdp(m) => mdp_error(py, m),
+            CoreError::Product(CoreProductError::Reward(r)) => {
+                TrainError::new_err(format!("invalid reward parameters: {r}"))
+            }
+            CoreError::Product(p) => ProductError::new_err(p.to_string()),
+            CoreError::PolicyFile(f) => {
+                let path = match &f {
+                    CorePolicyFileError::Io { path, .. }
+                    | CorePolicyFileError::Format { path, .. } => path.clone(),
+                };
+                with_attrs(py, PolicyFileError::new_err(f.to_string()), |v| {
+                    v.setattr("path", path)
+                })
+            }
+            CoreError::Train(t) => TrainError::new_err(t),
         })
+    }
+}
+
+/// An MDP error with its position as attributes where it has one (JSON line/column, map
+/// row/column), and unknown AP names as `UnknownApError`.
+fn mdp_error(py: Python<'_>, m: CoreMdpError) -> PyErr {
+    let text = m.to_string();
+    match m {
+        CoreMdpError::UnknownAp { name, aps, .. } => {
+            let err = UnknownApError::new_err(text);
+            with_attrs(py, err, |v| {
+                v.setattr("ap", name)?;
+                v.setattr("aps", aps)
+            })
+        }
+        CoreMdpError::Json { line, column, .. } => with_attrs(py, MdpError::new_err(text), |v| {
+            v.setattr("line", line)?;
+            v.setattr("column", column)
+        }),
+        CoreMdpError::Map { row, column, .. } => with_attrs(py, MdpError::new_err(text), |v| {
+            v.setattr("row", row)?;
+            v.setattr("column", column)
+        }),
+        _ => MdpError::new_err(text),
     }
 }
 
 /// The error for a letter naming an AP outside `aps`.
 pub fn unknown_ap(ap: &str, aps: &[String]) -> PyErr {
+    unknown_ap_of(ap, aps, "unknown atomic proposition", "the automaton")
+}
+
+/// `UnknownApError` for `ap` missing from `owner`'s `aps`; `what` starts the message.
+pub fn unknown_ap_of(ap: &str, aps: &[String], what: &str, owner: &str) -> PyErr {
     let known = if aps.is_empty() {
-        "the automaton has no atomic propositions".to_string()
+        format!("{owner} has no atomic propositions")
     } else {
         let quoted: Vec<String> = aps.iter().map(|a| format!("'{a}'")).collect();
-        format!(
-            "the automaton's atomic propositions are {}",
-            quoted.join(", ")
-        )
+        format!("{owner}'s atomic propositions are {}", quoted.join(", "))
     };
-    let err = UnknownApError::new_err(format!("unknown atomic proposition '{ap}'; {known}"));
+    let err = UnknownApError::new_err(format!("{what} '{ap}'; {known}"));
     Python::attach(|py| {
         with_attrs(py, err, |v| {
             v.setattr("ap", ap)?;

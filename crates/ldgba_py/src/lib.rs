@@ -6,6 +6,11 @@
 mod automaton;
 mod errors;
 mod formula;
+mod mdp;
+mod policy;
+mod product;
+mod schedule;
+mod train;
 mod word;
 
 use pyo3::prelude::*;
@@ -16,13 +21,23 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(formula::parse_ltl, m)?)?;
+    m.add_function(wrap_pyfunction!(schedule::normalize_schedule, m)?)?;
     m.add_class::<formula::PyFormula>()?;
     m.add_class::<automaton::PyAutomaton>()?;
+    m.add_class::<mdp::PyMdp>()?;
+    m.add_class::<product::PyProduct>()?;
+    m.add_class::<train::PyTrainer>()?;
+    m.add_class::<train::PyTrainerGroup>()?;
+    m.add_class::<policy::PyPolicy>()?;
     m.add("LdgbaError", py.get_type::<errors::LdgbaError>())?;
     m.add("ParseError", py.get_type::<errors::ParseError>())?;
     m.add("HoaError", py.get_type::<errors::HoaError>())?;
     m.add("StateLimitError", py.get_type::<errors::StateLimitError>())?;
     m.add("TranslateError", py.get_type::<errors::TranslateError>())?;
     m.add("UnknownApError", py.get_type::<errors::UnknownApError>())?;
+    m.add("MdpError", py.get_type::<errors::MdpError>())?;
+    m.add("ProductError", py.get_type::<errors::ProductError>())?;
+    m.add("TrainError", py.get_type::<errors::TrainError>())?;
+    m.add("PolicyFileError", py.get_type::<errors::PolicyFileError>())?;
     Ok(())
 }

@@ -122,39 +122,31 @@ pub fn check_header(v: &Value, format: &str, version: u64) -> Result<(), String>
 }
 
 impl Policy {
-    /// Write the policy atomically to `path`.
-    pub fn save(&self, path: &Path) -> Result<(), PolicyFileError> {
-        let v = json!({
+    /// The policy file's content: the product description and one action per product state.
+    pub fn to_json(&self) -> String {
+        json!({
             "format": POLICY_FORMAT,
             "version": POLICY_VERSION,
             "product": product_json(&self.product),
             "actions": self.actions,
-        });
-        atomic_write(path, v.to_string().as_bytes()).map_err(|source| PolicyFileError::Io {
-            path: path.display().to_string(),
-            source,
         })
+        .to_string()
     }
 
-    /// Read a policy written by [`Policy::save`].
-    pub fn load(path: &Path) -> Result<Policy, PolicyFileError> {
-        let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| PolicyFileError::Io {
-            path: shown.clone(),
-            source,
-        })?;
+    /// Read a policy from [`Policy::to_json`] text; `origin` names the source in errors.
+    pub fn from_json(text: &str, origin: &str) -> Result<Policy, PolicyFileError> {
         let fail = |message: String| PolicyFileError::Format {
-            path: shown.clone(),
+            path: origin.to_string(),
             message,
         };
-        let v: Value = serde_json::from_str(&text).map_err(|e| fail(e.to_string()))?;
+        let v: Value = serde_json::from_str(text).map_err(|e| fail(e.to_string()))?;
         check_header(&v, POLICY_FORMAT, POLICY_VERSION).map_err(fail)?;
         let product = product_from_json(&v["product"]).map_err(fail)?;
         let actions: Vec<u32> = v["actions"]
             .as_array()
             .ok_or_else(|| fail("missing actions".into()))?
             .iter()
-            .map(|a| a.as_u64().map(|a| a as u32))
+            .map(|a| a.as_u64().and_then(|a| u32::try_from(a).ok()))
             .collect::<Option<_>>()
             .ok_or_else(|| fail("actions must be non-negative integers".into()))?;
         if actions.len() != product.num_states() as usize {
@@ -174,5 +166,23 @@ impl Policy {
             product: Arc::new(product),
             actions,
         })
+    }
+
+    /// Write the policy atomically to `path`.
+    pub fn save(&self, path: &Path) -> Result<(), PolicyFileError> {
+        atomic_write(path, self.to_json().as_bytes()).map_err(|source| PolicyFileError::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+
+    /// Read a policy written by [`Policy::save`].
+    pub fn load(path: &Path) -> Result<Policy, PolicyFileError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| PolicyFileError::Io {
+            path: shown.clone(),
+            source,
+        })?;
+        Policy::from_json(&text, &shown)
     }
 }

@@ -1,0 +1,250 @@
+//! `RelaxedProduct`: the product of an MDP and an LDGBA (relaxed, standard or plain mode).
+
+use std::sync::Arc;
+
+use ldgba_core::learn::{mode_name, parse_mode, parse_reward, reward_name};
+use ldgba_core::product::{ActionKind, Product, RewardConfig, StateParts, DEFAULT_MAX_PAIRS};
+use pyo3::exceptions::{PyIndexError, PyValueError};
+use pyo3::prelude::*;
+
+use crate::automaton::PyAutomaton;
+use crate::errors::{core_call, unknown_ap_of};
+use crate::mdp::PyMdp;
+
+/// The product MDP of SPEC §6, compiled for learning; immutable.
+#[pyclass(frozen, name = "RelaxedProduct", module = "ldgba_rl")]
+pub struct PyProduct {
+    inner: Arc<Product>,
+}
+
+impl PyProduct {
+    /// Wrap a shared core product.
+    pub fn from_core(inner: Arc<Product>) -> Self {
+        PyProduct { inner }
+    }
+
+    /// The shared core product, for trainers and policies.
+    pub fn core(&self) -> &Arc<Product> {
+        &self.inner
+    }
+
+    /// A product state index from Python, or `IndexError`.
+    fn state(&self, x: i64) -> PyResult<u32> {
+        u32::try_from(x)
+            .ok()
+            .filter(|&x| x < self.inner.num_states())
+            .ok_or_else(|| {
+                PyIndexError::new_err(format!(
+                    "product state {x} out of range: the product has {} states",
+                    self.inner.num_states()
+                ))
+            })
+    }
+}
+
+#[pymethods]
+impl PyProduct {
+    /// Build the product; `mode` is "relaxed", "standard" or "plain", `reward`
+    /// "multi-discount" or "paper". An AP of the automaton unknown to the MDP raises
+    /// `UnknownApError`; bad reward parameters raise `TrainError`.
+    #[new]
+    #[pyo3(signature = (
+        mdp, automaton, mode="relaxed", reward="multi-discount", beta=1.0, gamma=0.999,
+        gamma_b=0.9, r_acc=10.0, max_pairs=DEFAULT_MAX_PAIRS
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        mdp: &PyMdp,
+        automaton: &PyAutomaton,
+        mode: &str,
+        reward: &str,
+        beta: f64,
+        gamma: f64,
+        gamma_b: f64,
+        r_acc: f64,
+        max_pairs: u64,
+    ) -> PyResult<Self> {
+        let mode = parse_mode(mode).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "mode must be one of 'relaxed', 'standard', 'plain', not '{mode}'"
+            ))
+        })?;
+        let reward_mode = parse_reward(reward).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "reward must be one of 'multi-discount', 'paper', not '{reward}'"
+            ))
+        })?;
+        let (m, a) = (mdp.core(), automaton.core());
+        // Checked here rather than from the core's error so that the exception carries the
+        // MDP's AP list as a list, not as joined text.
+        if let Some(ap) = a.aps.iter().find(|ap| m.ap_index(ap).is_none()) {
+            return Err(unknown_ap_of(
+                ap,
+                &m.aps,
+                "the MDP does not label the task's atomic proposition",
+                "the MDP",
+            ));
+        }
+        let cfg = RewardConfig {
+            mode: reward_mode,
+            beta,
+            gamma,
+            gamma_b,
+            r_acc,
+        };
+        let inner = core_call(py, "RelaxedProduct", move || {
+            Product::new(m, a, mode, cfg, max_pairs)
+        })?;
+        Ok(PyProduct {
+            inner: Arc::new(inner),
+        })
+    }
+
+    /// Number of product states (all (s, l, q, T) combinations).
+    #[getter]
+    fn num_states(&self) -> u32 {
+        self.inner.num_states()
+    }
+
+    /// Number of state-action pairs (the length of a Q-table).
+    #[getter]
+    fn num_pairs(&self) -> usize {
+        self.inner.num_pairs()
+    }
+
+    /// Number of MDP states.
+    #[getter]
+    fn num_mdp_states(&self) -> u32 {
+        self.inner.num_mdp_states()
+    }
+
+    /// Number of automaton states.
+    #[getter]
+    fn num_automaton_states(&self) -> u32 {
+        self.inner.num_automaton_states()
+    }
+
+    /// Number of acceptance sets (the frontier is a bitmask over them).
+    #[getter]
+    fn num_acceptance_sets(&self) -> u32 {
+        self.inner.automaton.num_sets
+    }
+
+    /// "relaxed", "standard" or "plain".
+    #[getter]
+    fn mode(&self) -> &'static str {
+        mode_name(self.inner.mode)
+    }
+
+    /// "multi-discount" or "paper".
+    #[getter]
+    fn reward(&self) -> &'static str {
+        reward_name(self.inner.reward.mode)
+    }
+
+    /// Weight of the violation cost.
+    #[getter]
+    fn beta(&self) -> f64 {
+        self.inner.reward.beta
+    }
+
+    /// Discount of non-earning moves (all moves in "paper" mode).
+    #[getter]
+    fn gamma(&self) -> f64 {
+        self.inner.reward.gamma
+    }
+
+    /// Discount of earning moves ("multi-discount" mode).
+    #[getter]
+    fn gamma_b(&self) -> f64 {
+        self.inner.reward.gamma_b
+    }
+
+    /// Accepting reward ("paper" mode).
+    #[getter]
+    fn r_acc(&self) -> f64 {
+        self.inner.reward.r_acc
+    }
+
+    /// The (normalized) MDP the product was built from.
+    #[getter]
+    fn mdp(&self) -> PyMdp {
+        PyMdp::from_core(self.inner.mdp.clone())
+    }
+
+    /// The automaton the product was built from.
+    #[getter]
+    fn automaton(&self) -> PyAutomaton {
+        PyAutomaton::from_core(self.inner.automaton.clone())
+    }
+
+    /// `(s, label_index, q, frontier)` of product state `x`.
+    fn decode(&self, x: i64) -> PyResult<(u32, u32, u32, u64)> {
+        let p = self.inner.decode(self.state(x)?);
+        Ok((p.s, p.label, p.q, p.frontier))
+    }
+
+    /// The product state of `(s, label_index, q, frontier)`; `IndexError` if out of range.
+    fn encode(&self, s: u32, label: u32, q: u32, frontier: u64) -> PyResult<u32> {
+        let parts = StateParts {
+            s,
+            label,
+            q,
+            frontier,
+        };
+        self.inner.encode(parts).ok_or_else(|| {
+            PyIndexError::new_err(format!(
+                "no product state ({s}, {label}, {q}, {frontier:#b}): an index is out of range \
+                 or the frontier is not a non-empty subset of the acceptance sets"
+            ))
+        })
+    }
+
+    /// AP names of label `label` (an index into the state's label distribution) of MDP state `s`.
+    fn label_names(&self, s: u32, label: u32) -> PyResult<Vec<String>> {
+        let x = self.encode(s, label, 0, self.inner.all_sets())?;
+        let p = self.inner.decode(x);
+        Ok(self.inner.label_names(p.s, p.label).to_vec())
+    }
+
+    /// Offset and length of the Q-row of product state `x`.
+    fn row(&self, x: i64) -> PyResult<(usize, usize)> {
+        Ok(self.inner.row(self.state(x)?))
+    }
+
+    /// `(kind, MDP action name or None, edge index or ε target, violation cost)` of action
+    /// `u` of product state `x`; `kind` is "move" or "epsilon".
+    fn action_info(&self, x: i64, u: i64) -> PyResult<(&'static str, Option<String>, u32, u32)> {
+        let x = self.state(x)?;
+        let (_, len) = self.inner.row(x);
+        let u = u32::try_from(u)
+            .ok()
+            .filter(|&u| (u as usize) < len)
+            .ok_or_else(|| {
+                PyIndexError::new_err(format!(
+                    "action {u} out of range: product state {x} has {len} actions"
+                ))
+            })?;
+        let cost = self.inner.action_cost(x, u);
+        Ok(match self.inner.action_kind(x, u) {
+            ActionKind::Move { action, edge } => {
+                let s = self.inner.decode(x).s;
+                let global = self.inner.global_action(s, action);
+                let name = self.inner.mdp.action_display(global);
+                ("move", Some(name), edge, cost)
+            }
+            ActionKind::Epsilon { target } => ("epsilon", None, target, cost),
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<RelaxedProduct ({}, {}): {} states, {} state-action pairs>",
+            mode_name(self.inner.mode),
+            reward_name(self.inner.reward.mode),
+            self.inner.num_states(),
+            self.inner.num_pairs()
+        )
+    }
+}

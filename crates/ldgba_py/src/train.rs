@@ -1,0 +1,275 @@
+//! `Trainer` and `TrainerGroup`: Q-learning runs that Python advances chunk by chunk, each
+//! chunk with the GIL released, checking for Ctrl-C in between.
+
+use ldgba_core::learn::{run_parallel, EpisodeStats, Policy, Trainer};
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{detached, CoreError, TrainError};
+use crate::policy::PyPolicy;
+use crate::product::PyProduct;
+use crate::schedule::{config_dict, seed, Hyper};
+
+/// One Q-learning run on a product (paper Alg. 3); `run` continues it.
+#[pyclass(name = "Trainer", module = "ldgba_rl")]
+pub struct PyTrainer {
+    inner: Trainer,
+}
+
+/// A chunk size from Python: a non-negative episode count.
+fn chunk(n: i64) -> PyResult<u64> {
+    u64::try_from(n).map_err(|_| {
+        PyValueError::new_err(format!(
+            "the number of episodes to run must be >= 0, got {n}"
+        ))
+    })
+}
+
+/// Statistics from episode `start` on, as numpy arrays.
+fn stats_dict<'py>(
+    py: Python<'py>,
+    s: &EpisodeStats,
+    start: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let from = start.min(s.ret.len());
+    let counts = |v: &[u32]| -> Vec<i64> { v.iter().skip(from).map(|&c| i64::from(c)).collect() };
+    let d = PyDict::new(py);
+    d.set_item(
+        "return",
+        PyArray1::from_slice(py, s.ret.get(from..).unwrap_or(&[])),
+    )?;
+    d.set_item("accepting", counts(&s.accepting).into_pyarray(py))?;
+    d.set_item(
+        "violation",
+        PyArray1::from_slice(py, s.violation.get(from..).unwrap_or(&[])),
+    )?;
+    d.set_item("rounds", counts(&s.rounds).into_pyarray(py))?;
+    Ok(d)
+}
+
+/// Advance a trainer by up to `n` episodes with the GIL released, then honour Ctrl-C.
+fn advance(py: Python<'_>, t: &mut Trainer, n: u64) -> PyResult<u64> {
+    let done = detached(py, "Trainer.run", move || t.run(n))?;
+    py.check_signals()?;
+    Ok(done)
+}
+
+#[pymethods]
+impl PyTrainer {
+    /// A fresh run with Q = 0. Schedules are dicts (see `ldgba_rl.training`); bad values
+    /// raise `TrainError`.
+    #[new]
+    #[pyo3(signature = (
+        product, *, episodes, horizon, seed=0, exploration=None, learning_rate=None,
+        random_start=true, zero_cost_exploration=0.5
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        product: &PyProduct,
+        episodes: i128,
+        horizon: i128,
+        seed: i128,
+        exploration: Option<&Bound<'_, PyAny>>,
+        learning_rate: Option<&Bound<'_, PyAny>>,
+        random_start: bool,
+        zero_cost_exploration: f64,
+    ) -> PyResult<Self> {
+        let hyper = Hyper {
+            episodes,
+            horizon,
+            exploration,
+            learning_rate,
+            random_start,
+            zero_cost_exploration,
+        };
+        let cfg = hyper.config(self::seed(seed)?)?;
+        let inner = Trainer::new(product.core().clone(), cfg).map_err(CoreError::Train)?;
+        Ok(PyTrainer { inner })
+    }
+
+    /// Run up to `n` more episodes (never past the configured total); returns how many ran.
+    fn run(&mut self, py: Python<'_>, n: i64) -> PyResult<u64> {
+        let n = chunk(n)?;
+        advance(py, &mut self.inner, n)
+    }
+
+    /// A copy of the Q-table (float64), indexed by `product.row(x)[0] + u`.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.q())
+    }
+
+    /// A copy of the visit counts N(x, u).
+    #[getter]
+    fn visits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        PyArray1::from_slice(py, self.inner.visits())
+    }
+
+    /// Per-episode statistics from episode `start` on: numpy arrays `return`, `accepting`
+    /// (earning moves), `violation` (summed cost) and `rounds` (completed frontier rounds).
+    #[pyo3(signature = (start=0))]
+    fn stats<'py>(&self, py: Python<'py>, start: usize) -> PyResult<Bound<'py, PyDict>> {
+        stats_dict(py, self.inner.stats(), start)
+    }
+
+    /// Steps taken so far.
+    #[getter]
+    fn steps_done(&self) -> u64 {
+        self.inner.steps_done()
+    }
+
+    /// Episodes completed so far.
+    #[getter]
+    fn episodes_done(&self) -> u64 {
+        self.inner.episodes_done()
+    }
+
+    /// Whether every configured episode has run.
+    #[getter]
+    fn finished(&self) -> bool {
+        self.inner.finished()
+    }
+
+    /// The hyper-parameters as a dict (schedules in the dict form they are given in).
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        config_dict(py, self.inner.config())
+    }
+
+    /// The product being learned on.
+    #[getter]
+    fn product(&self) -> PyProduct {
+        PyProduct::from_core(self.inner.product().clone())
+    }
+
+    /// The greedy policy of the current Q-table; ties broken at random from `seed`.
+    #[pyo3(signature = (seed=0))]
+    fn greedy_policy(&self, py: Python<'_>, seed: i128) -> PyResult<PyPolicy> {
+        let seed = self::seed(seed)?;
+        let t = &self.inner;
+        let policy = detached(py, "greedy_policy", move || {
+            Policy::greedy(t.product().clone(), t.q(), seed)
+        })?;
+        Ok(PyPolicy::from_core(policy))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<Trainer: {} of {} episodes, {} steps>",
+            self.inner.episodes_done(),
+            self.inner.config().episodes,
+            self.inner.steps_done()
+        )
+    }
+}
+
+/// Independent runs of the same product and hyper-parameters, one per seed, advanced in
+/// parallel; each run owns its random stream, so results do not depend on the thread count.
+#[pyclass(name = "TrainerGroup", module = "ldgba_rl")]
+pub struct PyTrainerGroup {
+    inner: Vec<Trainer>,
+}
+
+#[pymethods]
+impl PyTrainerGroup {
+    /// One fresh run per seed, with the hyper-parameters of `Trainer`.
+    #[new]
+    #[pyo3(signature = (
+        product, *, seeds, episodes, horizon, exploration=None, learning_rate=None,
+        random_start=true, zero_cost_exploration=0.5
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        product: &PyProduct,
+        seeds: Vec<i128>,
+        episodes: i128,
+        horizon: i128,
+        exploration: Option<&Bound<'_, PyAny>>,
+        learning_rate: Option<&Bound<'_, PyAny>>,
+        random_start: bool,
+        zero_cost_exploration: f64,
+    ) -> PyResult<Self> {
+        let hyper = Hyper {
+            episodes,
+            horizon,
+            exploration,
+            learning_rate,
+            random_start,
+            zero_cost_exploration,
+        };
+        let inner = seeds
+            .into_iter()
+            .map(|s| {
+                let cfg = hyper.config(seed(s)?)?;
+                Trainer::new(product.core().clone(), cfg).map_err(|e| CoreError::Train(e).into())
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(PyTrainerGroup { inner })
+    }
+
+    /// Run up to `n` more episodes of every run on `threads` threads (`None`: one per core);
+    /// returns the episodes the first run advanced.
+    #[pyo3(signature = (n, threads=None))]
+    fn run(&mut self, py: Python<'_>, n: i64, threads: Option<i64>) -> PyResult<u64> {
+        let n = chunk(n)?;
+        let threads = threads
+            .map(|t| {
+                usize::try_from(t).ok().filter(|&t| t >= 1).ok_or_else(|| {
+                    TrainError::new_err(format!("threads must be at least 1, got {t}"))
+                })
+            })
+            .transpose()?;
+        let before = self.inner.first().map_or(0, Trainer::episodes_done);
+        let runs = &mut self.inner;
+        detached(py, "TrainerGroup.run", move || {
+            run_parallel(runs, n, threads)
+        })?
+        .map_err(CoreError::Train)?;
+        py.check_signals()?;
+        Ok(self.inner.first().map_or(0, Trainer::episodes_done) - before)
+    }
+
+    /// Total steps of all runs so far.
+    #[getter]
+    fn steps_done(&self) -> u64 {
+        self.inner.iter().map(Trainer::steps_done).sum()
+    }
+
+    /// Episodes completed by every run (the least of them).
+    #[getter]
+    fn episodes_done(&self) -> u64 {
+        self.inner
+            .iter()
+            .map(Trainer::episodes_done)
+            .min()
+            .unwrap_or(0)
+    }
+
+    /// Whether every run has finished.
+    #[getter]
+    fn finished(&self) -> bool {
+        self.inner.iter().all(Trainer::finished)
+    }
+
+    /// Hand the runs over as separate `Trainer` objects, in seed order; the group is empty after.
+    fn take_trainers(&mut self) -> Vec<PyTrainer> {
+        std::mem::take(&mut self.inner)
+            .into_iter()
+            .map(|inner| PyTrainer { inner })
+            .collect()
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<TrainerGroup: {} runs, {} episodes each done>",
+            self.inner.len(),
+            self.episodes_done()
+        )
+    }
+}
