@@ -1,0 +1,246 @@
+"""PNG plots: grid maps with labels and a trajectory, region graphs, learning curves.
+
+Needs matplotlib (``pip install 'ldgba-rl[plot]'``), imported only when a plot is drawn. The
+figures are drawn on matplotlib's Agg canvas directly, without pyplot, so plotting neither
+needs a display nor changes the backend of a session that uses pyplot itself.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections import Counter
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ldgba_rl._ldgba import MDP, Policy
+from ldgba_rl.report import rolling_mean
+
+_GRID_NAME = re.compile(r"^r(\d+)c(\d+)(?:h(\d+))?$")
+
+OFFICE_LAYOUT: dict[str, tuple[float, float]] = {
+    "S1": (0, 0), "S4": (2, 0), "S7": (4, 0), "S8": (6, 0), "S12": (8, 0),
+    "S0": (-0.7, 1.5), "S2": (0.7, 1.5), "S3": (1.3, -1.5), "S5": (2.7, -1.5),
+    "Obs": (4, 1.5), "S9": (6, -1.5), "S10": (8, 1.5),
+}
+"""Positions of the office's regions (SPEC §9 case 4): the corridor in a row, rooms off it."""
+
+
+def _figure(**kwargs: Any) -> Any:
+    try:
+        from matplotlib.figure import Figure
+    except ImportError:
+        raise ImportError(
+            "plotting needs matplotlib, which is not installed: pip install 'ldgba-rl[plot]'"
+        ) from None
+    return Figure(**kwargs)
+
+
+def available() -> bool:
+    """Whether matplotlib can be imported."""
+    try:
+        _figure()
+    except ImportError:
+        return False
+    return True
+
+
+def grid_cells(mdp: MDP) -> list[tuple[int, int]] | None:
+    """(row, col) of every state of a grid MDP (names ``r{row}c{col}[h{heading}]``), or None
+    if some state is not named that way."""
+    cells = []
+    for name in mdp.state_names:
+        m = _GRID_NAME.match(name)
+        if m is None:
+            return None
+        cells.append((int(m.group(1)), int(m.group(2))))
+    return cells
+
+
+def _ap_probabilities(mdp: MDP, state: int) -> dict[str, float]:
+    """Probability that each AP holds in `state`."""
+    out: dict[str, float] = {}
+    for names, p in mdp.labels(state):
+        for ap in names:
+            out[ap] = out.get(ap, 0.0) + p
+    return out
+
+
+def _colours(aps: list[str]) -> dict[str, Any]:
+    from matplotlib import colormaps
+
+    palette = colormaps["tab10"]
+    out: dict[str, Any] = {}
+    others = [a for a in aps if a != "obs"]
+    for i, ap in enumerate(others):
+        out[ap] = palette((i + 2) % 10)
+    out["obs"] = (0.85, 0.1, 0.1, 1.0)
+    return out
+
+
+def _short(p: float) -> str:
+    return "" if p >= 1.0 else f" {p:.2g}"
+
+
+def plot_grid(
+    mdp: MDP,
+    path: str | Path,
+    rollout: Mapping[str, np.ndarray] | None = None,
+    *,
+    steps: int = 300,
+    title: str | None = None,
+) -> Path:
+    """The grid with each cell's APs (shaded by probability) and the first `steps` steps of a
+    rollout drawn through the cell centres; returns the PNG's path."""
+    cells = grid_cells(mdp)
+    if cells is None:
+        raise ValueError("not a grid MDP: its state names are not of the form r{row}c{col}")
+    rows = max(r for r, _ in cells) + 1
+    cols = max(c for _, c in cells) + 1
+    fig = _figure(figsize=(max(4.0, cols * 0.6 + 1), max(4.0, rows * 0.6 + 1)), layout="constrained")
+    ax = fig.subplots()
+    colours = _colours(mdp.aps)
+    first: dict[tuple[int, int], int] = {}
+    for s, cell in enumerate(cells):
+        first.setdefault(cell, s)
+    from matplotlib.patches import Rectangle
+
+    small = rows * cols > 100
+    for r in range(rows):
+        for c in range(cols):
+            s = first.get((r, c))
+            if s is None:
+                ax.add_patch(Rectangle((c, r), 1, 1, color="0.35"))
+                continue
+            probs = _ap_probabilities(mdp, s)
+            if probs:
+                ap = max(probs, key=lambda a: (a == "obs", probs[a]))
+                ax.add_patch(Rectangle((c, r), 1, 1, color=colours[ap], alpha=0.25 + 0.6 * probs[ap]))
+                if not small:
+                    text = "\n".join(f"{a}{_short(p)}" for a, p in sorted(probs.items()))
+                    ax.text(c + 0.5, r + 0.5, text, ha="center", va="center", fontsize=8)
+    if rollout is not None and len(rollout["s"]) > 0:
+        n = min(steps, len(rollout["s"]))
+        idx = np.asarray(rollout["s"][:n], dtype=np.int64)
+        pts = np.array([cells[i] for i in idx], dtype=np.float64)
+        # A small shift per heading (unicycle states) separates passes through the same cell.
+        jitter = np.linspace(-0.15, 0.15, n)
+        ys, xs = pts[:, 0] + 0.5 + jitter * 0.3, pts[:, 1] + 0.5 + jitter * 0.3
+        ax.plot(xs, ys, color="0.2", lw=1, alpha=0.6)
+        ax.scatter(xs, ys, c=np.arange(n), cmap="viridis", s=10, zorder=3)
+        ax.scatter([xs[0]], [ys[0]], marker="*", s=200, color="green", zorder=4, label="start")
+        ax.legend(loc="upper right", fontsize=8)
+    ax.set_xlim(0, cols)
+    ax.set_ylim(rows, 0)
+    ax.set_aspect("equal")
+    ax.set_xticks(np.arange(cols) + 0.5, [str(c) for c in range(cols)] if cols <= 25 else [])
+    ax.set_yticks(np.arange(rows) + 0.5, [str(r) for r in range(rows)] if rows <= 25 else [])
+    ax.set_xlabel("column")
+    ax.set_ylabel("row")
+    ax.set_title(title or f"trajectory (first {steps} steps)")
+    return _save(fig, path)
+
+
+def region_edges(mdp: MDP) -> list[tuple[int, int]]:
+    """Undirected edges of a region graph, read from its ``go_<region>`` actions."""
+    index = {n: i for i, n in enumerate(mdp.state_names)}
+    edges = set()
+    for s in range(mdp.num_states):
+        for a in mdp.actions(s):
+            if a.startswith("go_") and a[3:] in index:
+                edges.add(tuple(sorted((s, index[a[3:]]))))
+    return sorted(edges)  # type: ignore[arg-type]
+
+
+def plot_regions(
+    mdp: MDP,
+    path: str | Path,
+    rollout: Mapping[str, np.ndarray] | None = None,
+    *,
+    title: str | None = None,
+) -> Path:
+    """A region graph (the office laid out as in the paper, others on a circle) with each
+    region's APs; with a rollout, edge widths show how often each was travelled and node
+    labels how often each region was visited."""
+    names = mdp.state_names
+    if all(n in OFFICE_LAYOUT for n in names):
+        pos = [OFFICE_LAYOUT[n] for n in names]
+    else:
+        k = max(1, len(names))
+        pos = [(math.cos(2 * math.pi * i / k), math.sin(2 * math.pi * i / k)) for i in range(k)]
+    fig = _figure(figsize=(9, 4.5), layout="constrained")
+    ax = fig.subplots()
+    moves: Counter[tuple[int, int]] = Counter()
+    visits: Counter[int] = Counter()
+    if rollout is not None:
+        s = [int(x) for x in rollout["s"]]
+        visits.update(s)
+        moves.update(tuple(sorted(p)) for p in zip(s, s[1:]) if p[0] != p[1])  # type: ignore[misc]
+    top = max(moves.values(), default=1)
+    for a, b in region_edges(mdp):
+        (x1, y1), (x2, y2) = pos[a], pos[b]
+        width = 1 + 6 * moves.get((a, b), 0) / top
+        ax.plot([x1, x2], [y1, y2], color="0.5", lw=width, zorder=1)
+    colours = _colours(mdp.aps)
+    for i, name in enumerate(names):
+        probs = _ap_probabilities(mdp, i)
+        colour = colours["obs"] if "obs" in probs else "white"
+        x, y = pos[i]
+        ax.scatter([x], [y], s=1400, color=colour, edgecolors="black", zorder=2)
+        text = name + (f"\n{visits[i]}" if rollout is not None else "")
+        ax.text(x, y, text, ha="center", va="center", fontsize=8, zorder=3)
+    ax.set_aspect("equal")
+    ax.margins(0.15)
+    ax.axis("off")
+    ax.set_title(title or ("region visits along the trajectory" if rollout is not None else "regions"))
+    return _save(fig, path)
+
+
+def plot_trajectory(
+    policy: Policy, rollout: Mapping[str, np.ndarray], path: str | Path, **kwargs: Any
+) -> Path:
+    """The rollout on its MDP: :func:`plot_grid` for grids, :func:`plot_regions` otherwise."""
+    mdp = policy.product.mdp
+    if grid_cells(mdp) is not None:
+        return plot_grid(mdp, path, rollout, **kwargs)
+    kwargs.pop("steps", None)
+    return plot_regions(mdp, path, rollout, **kwargs)
+
+
+def plot_learning_curves(
+    stats: Mapping[str, np.ndarray],
+    path: str | Path,
+    *,
+    window: int | None = None,
+    title: str | None = None,
+) -> Path:
+    """Per-episode return, earning (accepting) moves, violation cost and completed rounds,
+    each with its rolling mean over `window` episodes (default: 1 % of the run)."""
+    n = len(stats["return"])
+    window = window or max(1, n // 100)
+    fig = _figure(figsize=(10, 6), layout="constrained")
+    axes = fig.subplots(2, 2, sharex=True).ravel()
+    panels = [("return", "return"), ("accepting", "accepting rewards (earning moves)"),
+              ("violation", "violation cost"), ("rounds", "rounds completed")]
+    episodes = np.arange(1, n + 1)
+    for ax, (key, label) in zip(axes, panels):
+        values = np.asarray(stats[key], dtype=np.float64)
+        ax.plot(episodes, values, color="0.75", lw=0.5)
+        ax.plot(episodes, rolling_mean(values, window), color="C0", lw=1.5,
+                label=f"rolling mean ({window} episodes)")
+        ax.set_title(label, fontsize=10)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    for ax in axes[2:]:
+        ax.set_xlabel("episode")
+    fig.suptitle(title or "learning curves")
+    return _save(fig, path)
+
+
+def _save(fig: Any, path: str | Path) -> Path:
+    p = Path(path)
+    fig.savefig(p, dpi=100)
+    return p

@@ -1,0 +1,390 @@
+"""Scenario files: an MDP, an LTL task and its hyper-parameters in one TOML file.
+
+The format is described in ``docs/learning.md``; the shipped scenarios are in
+:mod:`ldgba_rl.scenarios`. Every problem with a file raises :class:`ScenarioError` naming the
+file, the line where known, and the key.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+import sys
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ldgba_rl import _toml
+from ldgba_rl._ldgba import (
+    MDP,
+    Automaton,
+    LdgbaError,
+    RelaxedProduct,
+    TrainError,
+    normalize_schedule,
+)
+from ldgba_rl.training import DEFAULT_EXPLORATION, DEFAULT_LEARNING_RATE, TrainResult, train
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on 3.10 only
+    import tomli as tomllib
+
+
+class ScenarioError(LdgbaError):
+    """A scenario file is malformed; ``path``, ``line`` (1-based, or None) and ``key`` (the
+    dotted key, or None) locate the problem."""
+
+    def __init__(
+        self, message: str, path: str = "<string>", line: int | None = None, key: str | None = None
+    ) -> None:
+        where = f"{path}:{line}" if line is not None else path
+        super().__init__(f"{where}: {message}")
+        self.path = path
+        self.line = line
+        self.key = key
+
+
+ScenarioError.__module__ = "ldgba_rl"
+
+MDP_KINDS = ("unicycle", "slippery", "csrl", "region_graph", "office", "json")
+REWARDS = ("multi-discount", "paper")
+MODES = ("relaxed", "standard", "plain")
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_num(v: Any) -> bool:
+    return (isinstance(v, (int, float)) and not isinstance(v, bool)) and math.isfinite(v)
+
+
+def _int_at_least(lo: int) -> tuple[Callable[[Any], bool], str]:
+    return (lambda v: _is_int(v) and v >= lo), f"an integer >= {lo}"
+
+
+_STR = (lambda v: isinstance(v, str)), "a string"
+_BOOL = (lambda v: isinstance(v, bool)), "true or false"
+_PROB = (lambda v: _is_num(v) and 0 <= v <= 1), "a number in [0, 1]"
+_OPEN01 = (lambda v: _is_num(v) and 0 < v < 1), "a number in (0, 1)"
+_NONNEG = (lambda v: _is_num(v) and v >= 0), "a finite number >= 0"
+_FINITE = _is_num, "a finite number"
+_TABLE = (lambda v: isinstance(v, dict)), "a table"
+_STR_LIST = (lambda v: isinstance(v, list) and all(isinstance(x, str) for x in v)), "a list of strings"
+_EDGES = (
+    lambda v: isinstance(v, list)
+    and all(isinstance(e, list) and len(e) == 2 and all(isinstance(x, str) for x in e) for e in v),
+    "a list of [region, region] pairs",
+)
+_CELL = (lambda v: isinstance(v, list) and len(v) == 2 and all(_is_int(x) and x >= 0 for x in v),
+         "[row, col] with integers >= 0")
+_POSE = (lambda v: isinstance(v, list) and len(v) in (2, 3) and all(_is_int(x) and x >= 0 for x in v),
+         "[row, col] or [row, col, heading] with integers >= 0")
+_LABELS = (
+    lambda v: isinstance(v, dict)
+    and all(isinstance(e, dict) and all(_is_num(p) for p in e.values()) for e in v.values()),
+    "a table of {ap = probability} tables",
+)
+
+Rule = tuple[Callable[[Any], bool], str]
+
+_TOP: dict[str, Rule] = {"name": _STR, "description": _STR, "formula": _STR,
+                         "mdp": _TABLE, "train": _TABLE, "paper": _TABLE}
+_GRID: dict[str, Rule] = {"kind": _STR, "map": _STR, "legend": _LABELS, "refine": _int_at_least(1)}
+_MDP: dict[str, dict[str, Rule]] = {
+    "unicycle": {**_GRID, "start": _POSE},
+    "slippery": {**_GRID, "start": _CELL, "p": _PROB},
+    "csrl": {**_GRID, "start": _CELL, "p": _PROB},
+    "region_graph": {"kind": _STR, "regions": _LABELS, "edges": _EDGES, "start": _STR,
+                     "success": _PROB},
+    "office": {"kind": _STR, "doors_closed": _STR_LIST},
+    "json": {"kind": _STR, "file": _STR, "text": _STR},
+}
+_MDP_REQUIRED = {
+    "unicycle": ("map", "start"), "slippery": ("map", "start", "p"), "csrl": ("map", "start", "p"),
+    "region_graph": ("regions", "edges", "start"), "office": (), "json": (),
+}
+_TRAIN: dict[str, Rule] = {
+    "episodes": _int_at_least(1), "horizon": _int_at_least(1), "seed": _int_at_least(0),
+    "mode": ((lambda v: v in MODES), "one of " + ", ".join(f"'{m}'" for m in MODES)),
+    "reward": ((lambda v: v in REWARDS), "one of " + ", ".join(f"'{r}'" for r in REWARDS)),
+    "beta": _NONNEG, "gamma": _OPEN01, "gamma_b": _OPEN01, "r_acc": _FINITE,
+    "random_start": _BOOL, "zero_cost_exploration": _PROB,
+    "exploration": _TABLE, "learning_rate": _TABLE,
+}
+_TRAIN_DEFAULTS: dict[str, Any] = {
+    "seed": 0, "mode": "relaxed", "reward": "multi-discount", "beta": 1.0, "gamma": 0.999,
+    "gamma_b": 0.9, "r_acc": 10.0, "random_start": True, "zero_cost_exploration": 0.5,
+    "exploration": DEFAULT_EXPLORATION, "learning_rate": DEFAULT_LEARNING_RATE,
+}
+_PAPER: dict[str, Rule] = {"beta": _NONNEG, "gamma": _OPEN01, "r_acc": _FINITE,
+                           "horizon": _int_at_least(1), "episodes": _int_at_least(1)}
+
+
+def _locate(text: str, table: str, key: str) -> int | None:
+    """1-based line of `key = ...` inside `[table]` ("" for the top level), if found."""
+    current = ""
+    header = re.compile(r"^\s*\[\s*([^\[\]]+?)\s*\]\s*(#.*)?$")
+    assign = re.compile(rf"^\s*(\"{re.escape(key)}\"|'{re.escape(key)}'|{re.escape(key)})\s*=")
+    for number, line in enumerate(text.splitlines(), start=1):
+        m = header.match(line)
+        if m:
+            current = m.group(1).replace(" ", "")
+            if current == f"{table}.{key}".lstrip("."):
+                return number
+        elif current == table and assign.match(line):
+            return number
+    return None
+
+
+@dataclass
+class Scenario:
+    """A learning problem: MDP description, formula, training and paper parameters."""
+
+    name: str
+    """Short name (the file's stem unless the file sets ``name``)."""
+    formula: str
+    """The LTL task."""
+    mdp_spec: dict[str, Any]
+    """The ``[mdp]`` table; a JSON model is kept inline as ``text``."""
+    train_params: dict[str, Any]
+    """The ``[train]`` table with every default filled in."""
+    paper: dict[str, Any] = field(default_factory=dict)
+    """The paper's parameters (``beta``, ``gamma``, ``r_acc``, ``horizon``, ``episodes``)."""
+    description: str = ""
+    """Free text."""
+    source: str = "<string>"
+    """Where the scenario was read from, for messages."""
+
+    # -- reading ---------------------------------------------------------------------------
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Scenario:
+        """Read a scenario file; raises :class:`ScenarioError`."""
+        p = Path(path)
+        try:
+            text = p.read_text(encoding="utf-8")
+        except OSError as e:
+            raise ScenarioError(f"cannot read the file: {e.strerror or e}", str(p)) from None
+        except UnicodeDecodeError as e:
+            raise ScenarioError(f"not UTF-8 text ({e.reason})", str(p)) from None
+        return cls.from_text(text, source=str(p), name=p.stem, base=p.parent)
+
+    @classmethod
+    def from_text(
+        cls, text: str, *, source: str = "<string>", name: str = "scenario", base: Path | None = None
+    ) -> Scenario:
+        """Read scenario TOML text; `base` resolves a JSON model's relative ``file``."""
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as e:
+            line, msg = _decode_position(e)
+            raise ScenarioError(f"invalid TOML: {msg}", source, line) from None
+
+        def fail(message: str, table: str, key: str | None) -> ScenarioError:
+            line = _locate(text, table, key) if key else None
+            dotted = ".".join(x for x in (table, key) if x)
+            return ScenarioError(message, source, line, dotted or None)
+
+        def check(table: dict[str, Any], where: str, rules: Mapping[str, Rule]) -> None:
+            shown = f"[{where}]" if where else "the top level"
+            for key, value in table.items():
+                if key not in rules:
+                    known = ", ".join(sorted(rules))
+                    raise fail(f"unknown key '{key}' in {shown}; the keys are {known}", where, key)
+                ok, expected = rules[key]
+                if not ok(value):
+                    raise fail(f"{where + '.' if where else ''}{key} must be {expected}, "
+                               f"got {value!r}", where, key)
+
+        check(data, "", _TOP)
+        for key, what in (("formula", "the key 'formula'"), ("mdp", "the table [mdp]"),
+                          ("train", "the table [train]")):
+            if key not in data:
+                raise ScenarioError(f"missing {what}", source, None, key)
+        mdp = dict(data["mdp"])
+        kind = mdp.get("kind")
+        if kind not in MDP_KINDS:
+            raise fail(f"mdp.kind must be one of {', '.join(MDP_KINDS)}; got {kind!r}", "mdp", "kind")
+        check(mdp, "mdp", _MDP[kind])
+        for key in _MDP_REQUIRED[kind]:
+            if key not in mdp:
+                raise ScenarioError(f"[mdp] of kind '{kind}' needs the key '{key}'", source, None,
+                                    f"mdp.{key}")
+        if kind == "json":
+            mdp = _inline_json(mdp, source, base, fail)
+        train_table = dict(data["train"])
+        check(train_table, "train", _TRAIN)
+        for key in ("episodes", "horizon"):
+            if key not in train_table:
+                raise ScenarioError(f"[train] needs the key '{key}'", source, None, f"train.{key}")
+        params = {**copy.deepcopy(_TRAIN_DEFAULTS), **train_table}
+        for which in ("exploration", "learning_rate"):
+            try:
+                params[which] = dict(normalize_schedule(which, params[which]))
+            except TrainError as e:
+                raise fail(f"train.{e}", "train", which) from None
+        paper = dict(data.get("paper", {}))
+        check(paper, "paper", _PAPER)
+        return cls(
+            name=data.get("name", name),
+            formula=data["formula"],
+            mdp_spec=mdp,
+            train_params=params,
+            paper=paper,
+            description=data.get("description", ""),
+            source=source,
+        )
+
+    # -- building --------------------------------------------------------------------------
+
+    def mdp(self) -> MDP:
+        """The MDP of ``[mdp]``; builder errors (``MdpError``) name the scenario."""
+        m = self.mdp_spec
+        kind = m["kind"]
+        with _located(f"{self.source}: [mdp]"):
+            if kind == "unicycle":
+                return MDP.unicycle_grid(m["map"], m.get("legend", {}), tuple(m["start"]),
+                                         m.get("refine", 1))
+            if kind in ("slippery", "csrl"):
+                build = MDP.slippery_grid if kind == "slippery" else MDP.csrl_grid
+                return build(m["map"], m.get("legend", {}), tuple(m["start"]), m["p"],
+                             m.get("refine", 1))
+            if kind == "region_graph":
+                edges = [(a, b) for a, b in m["edges"]]
+                return MDP.region_graph(m["regions"], edges, m["start"], m.get("success", 0.9))
+            if kind == "office":
+                return MDP.office(m.get("doors_closed", []))
+            return MDP.from_json(m["text"])
+
+    def automaton(self) -> Automaton:
+        """The LDGBA of the formula (``ParseError`` names the scenario)."""
+        with _located(f"{self.source}: formula"):
+            return Automaton.from_ltl(self.formula)
+
+    def product_params(self, reward: str | None = None, beta: float | None = None) -> dict[str, Any]:
+        """Product parameters: the ``[train]`` ones, or with ``reward="paper"`` the paper's β,
+        γ and r_acc (from ``[paper]`` where given); an explicit `beta` wins."""
+        t = self.train_params
+        reward = reward or t["reward"]
+        if reward not in REWARDS:
+            raise TrainError(f"reward must be one of {', '.join(REWARDS)}, not {reward!r}")
+        out = {k: t[k] for k in ("mode", "beta", "gamma", "gamma_b", "r_acc")}
+        out["reward"] = reward
+        if reward == "paper":
+            out.update({k: self.paper[k] for k in ("beta", "gamma", "r_acc") if k in self.paper})
+        if beta is not None:
+            out["beta"] = beta
+        return out
+
+    def product(
+        self, reward: str | None = None, beta: float | None = None, mdp: MDP | None = None
+    ) -> RelaxedProduct:
+        """The product for training (see :meth:`product_params`)."""
+        params = self.product_params(reward, beta)
+        model = mdp or self.mdp()
+        task = self.automaton()
+        with _located(self.source):
+            return RelaxedProduct(model, task, **params)
+
+    def train(
+        self,
+        episodes: int | None = None,
+        seed: int | None = None,
+        reward: str | None = None,
+        beta: float | None = None,
+        progress: bool = True,
+    ) -> TrainResult:
+        """Train with the scenario's parameters and these overrides."""
+        t = self.train_params
+        return train(
+            self.product(reward, beta),
+            episodes=t["episodes"] if episodes is None else episodes,
+            horizon=t["horizon"],
+            seed=t["seed"] if seed is None else seed,
+            exploration=t["exploration"],
+            learning_rate=t["learning_rate"],
+            random_start=t["random_start"],
+            zero_cost_exploration=t["zero_cost_exploration"],
+            progress=progress,
+        )
+
+    # -- writing ---------------------------------------------------------------------------
+
+    def with_overrides(
+        self,
+        episodes: int | None = None,
+        seed: int | None = None,
+        reward: str | None = None,
+        beta: float | None = None,
+    ) -> Scenario:
+        """A copy whose file form trains exactly as ``train(episodes, seed, reward, beta)``."""
+        new = copy.deepcopy(self)
+        t = new.train_params
+        if episodes is not None:
+            t["episodes"] = episodes
+        if seed is not None:
+            t["seed"] = seed
+        if reward is not None:
+            t["reward"] = reward
+        if beta is not None:
+            # With the paper's reward, β comes from [paper]: put the override where it is read.
+            (new.paper if t["reward"] == "paper" else t)["beta"] = beta
+        return new
+
+    def to_toml(self) -> str:
+        """TOML text that :meth:`from_text` reads back to an equal scenario."""
+        doc: dict[str, Any] = {"name": self.name}
+        if self.description:
+            doc["description"] = self.description
+        doc["formula"] = self.formula
+        doc["mdp"] = self.mdp_spec
+        doc["train"] = self.train_params
+        if self.paper:
+            doc["paper"] = self.paper
+        return _toml.dumps(doc)
+
+
+def _decode_position(e: Exception) -> tuple[int | None, str]:
+    """(line, message without its position) of a TOMLDecodeError."""
+    text = str(e)
+    m = re.search(r"\s*\(at line (\d+), column (\d+)\)\s*$", text)
+    if m:
+        return int(m.group(1)), f"{text[: m.start()]} (column {m.group(2)})"
+    line = getattr(e, "lineno", None)
+    return (line if isinstance(line, int) else None), text
+
+
+def _inline_json(mdp: dict[str, Any], source: str, base: Path | None, fail: Any) -> dict[str, Any]:
+    """Read a JSON model's ``file`` so the scenario (and a run's config.toml) holds it inline."""
+    if ("file" in mdp) == ("text" in mdp):
+        raise fail("[mdp] of kind 'json' needs exactly one of 'file' or 'text'", "mdp", "kind")
+    if "file" in mdp:
+        path = Path(mdp["file"])
+        if not path.is_absolute() and base is not None:
+            path = base / path
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as e:
+            raise fail(f"cannot read mdp.file {mdp['file']!r}: {e}", "mdp", "file") from None
+        mdp = {"kind": "json", "text": text}
+    return mdp
+
+
+class _located:
+    """Prefix the message of an LdgbaError raised inside with `where`, keeping its type and
+    attributes (a ParseError keeps its offset)."""
+
+    def __init__(self, where: str) -> None:
+        self.where = where
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, tp: Any, exc: BaseException | None, tb: Any) -> bool:
+        if isinstance(exc, LdgbaError) and not isinstance(exc, ScenarioError) and exc.args:
+            exc.args = (f"{self.where}: {exc.args[0]}", *exc.args[1:])
+        return False

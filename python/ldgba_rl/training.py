@@ -1,0 +1,231 @@
+"""Training from Python: Q-learning on a product in chunks, with progress and Ctrl-C.
+
+The Rust trainer runs each chunk of episodes with the GIL released; between chunks this module
+updates a tqdm progress bar and lets Python handle Ctrl-C. An interrupted run raises
+:class:`TrainingInterrupted` (a ``KeyboardInterrupt``) whose ``result`` holds what was learned
+until then, so ``except KeyboardInterrupt`` still stops a script while the partial result
+stays available.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from ldgba_rl._ldgba import Policy, RelaxedProduct, Trainer, TrainerGroup
+
+Schedule = Mapping[str, Any]
+
+DEFAULT_EXPLORATION: dict[str, Any] = {"kind": "linear", "start": 1.0, "end": 0.05, "fraction": 0.5}
+"""ε falls linearly from 1 to 0.05 over the first half of training (measured on case 1, SPEC §7)."""
+
+DEFAULT_LEARNING_RATE: dict[str, Any] = {"kind": "polynomial", "omega": 0.6}
+"""α = N(x, u)^-0.6 (measured on case 1, SPEC §7)."""
+
+PAPER_EXPLORATION: dict[str, Any] = {"kind": "inverse"}
+"""The paper's ε_k = 1/k."""
+
+PAPER_LEARNING_RATE: dict[str, Any] = {"kind": "inverse"}
+"""The paper's α = 1/N(x, u)."""
+
+CHUNK_SECONDS = 0.1
+"""Aimed wall time of one chunk: short enough for a responsive Ctrl-C and progress bar."""
+
+_FIRST_CHUNK_STEPS = 20_000
+"""Steps of the first chunk, which measures the speed that sizes the later ones."""
+
+
+@dataclass
+class TrainResult:
+    """What a training run produced."""
+
+    q: np.ndarray
+    """The Q-table (float64), indexed by ``product.row(x)[0] + u``."""
+    stats: dict[str, np.ndarray]
+    """Per-episode ``return``, ``accepting``, ``violation`` and ``rounds``."""
+    policy: Policy
+    """The greedy policy of ``q``."""
+    steps: int
+    """Steps taken."""
+    episodes: int
+    """Episodes completed (fewer than configured if interrupted)."""
+    seconds: float
+    """Wall time of the training loop (of the whole group for ``train_many``)."""
+    config: dict[str, Any]
+    """Every parameter used: the trainer's and the product's."""
+    interrupted: bool = False
+    """Whether Ctrl-C stopped the run early."""
+    product: RelaxedProduct | None = field(default=None, repr=False)
+    """The product learned on."""
+
+    @property
+    def steps_per_second(self) -> float:
+        """Training throughput."""
+        return self.steps / self.seconds if self.seconds > 0 else 0.0
+
+
+class TrainingInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped training; ``result`` (or ``results`` for ``train_many``) is the partial
+    outcome, a complete :class:`TrainResult` of the episodes that did run."""
+
+    def __init__(self, results: list[TrainResult]) -> None:
+        super().__init__("training interrupted")
+        self.results = results
+        self.result = results[0] if results else None
+
+
+def product_config(product: RelaxedProduct) -> dict[str, Any]:
+    """The product's parameters, for ``TrainResult.config`` and reports."""
+    return {
+        "mode": product.mode,
+        "reward": product.reward,
+        "beta": product.beta,
+        "gamma": product.gamma,
+        "gamma_b": product.gamma_b,
+        "r_acc": product.r_acc,
+    }
+
+
+def _result(
+    trainer: Trainer, product: RelaxedProduct, seconds: float, interrupted: bool
+) -> TrainResult:
+    config = {**trainer.config, **product_config(product)}
+    return TrainResult(
+        q=trainer.q,
+        stats=trainer.stats(),
+        policy=trainer.greedy_policy(config["seed"]),
+        steps=trainer.steps_done,
+        episodes=trainer.episodes_done,
+        seconds=seconds,
+        config=config,
+        interrupted=interrupted,
+        product=product,
+    )
+
+
+class _Chunks:
+    """Chunk sizes in episodes: fixed if given, else sized from the measured speed."""
+
+    def __init__(self, fixed: int | None, horizon: int) -> None:
+        if fixed is not None and (isinstance(fixed, bool) or not isinstance(fixed, int) or fixed < 1):
+            raise ValueError(f"chunk_episodes must be a positive integer, got {fixed!r}")
+        self.fixed = fixed
+        self.size = fixed or max(1, _FIRST_CHUNK_STEPS // max(1, horizon))
+
+    def update(self, episodes: int, seconds: float) -> None:
+        if self.fixed is None and episodes > 0 and seconds > 0:
+            rate = episodes / seconds
+            # Grow at most 8× per chunk, so one slow measurement cannot make a huge chunk.
+            self.size = max(1, min(int(rate * CHUNK_SECONDS), self.size * 8))
+
+
+def _loop(run: Any, total: int, done: int, chunks: _Chunks, bar: Any) -> None:
+    """Advance `run(n)` to `total` episodes, chunk by chunk."""
+    while done < total:
+        start = time.perf_counter()
+        ran = run(min(chunks.size, total - done))
+        chunks.update(ran, time.perf_counter() - start)
+        if ran == 0:
+            break
+        done += ran
+        bar.update(ran)
+
+
+def train(
+    product: RelaxedProduct,
+    *,
+    episodes: int,
+    horizon: int,
+    seed: int = 0,
+    exploration: Schedule | None = None,
+    learning_rate: Schedule | None = None,
+    random_start: bool = True,
+    zero_cost_exploration: float = 0.5,
+    progress: bool = True,
+    chunk_episodes: int | None = None,
+) -> TrainResult:
+    """Q-learning (paper Alg. 3) on `product`, reproducible from `seed`.
+
+    Schedules are dicts: exploration ``{"kind": "linear", "start", "end", "fraction"}``,
+    ``{"kind": "exponential", "start", "end", "rate"}``, ``{"kind": "constant", "value"}`` or
+    ``{"kind": "inverse"}``; learning rate ``{"kind": "polynomial", "omega"}``,
+    ``{"kind": "constant", "value"}`` or ``{"kind": "inverse"}``. ``None`` means the measured
+    defaults :data:`DEFAULT_EXPLORATION` and :data:`DEFAULT_LEARNING_RATE`. Bad values raise
+    ``TrainError``. Ctrl-C raises :class:`TrainingInterrupted` carrying the partial result.
+    """
+    trainer = Trainer(
+        product,
+        episodes=episodes,
+        horizon=horizon,
+        seed=seed,
+        exploration=DEFAULT_EXPLORATION if exploration is None else exploration,
+        learning_rate=DEFAULT_LEARNING_RATE if learning_rate is None else learning_rate,
+        random_start=random_start,
+        zero_cost_exploration=zero_cost_exploration,
+    )
+    chunks = _Chunks(chunk_episodes, horizon)
+    start = time.perf_counter()
+    with tqdm(total=episodes, unit="ep", disable=not progress, desc=f"seed {seed}") as bar:
+        try:
+            _loop(trainer.run, episodes, 0, chunks, bar)
+        except KeyboardInterrupt:
+            partial = _result(trainer, product, time.perf_counter() - start, True)
+            raise TrainingInterrupted([partial]) from None
+    return _result(trainer, product, time.perf_counter() - start, False)
+
+
+def train_many(
+    product: RelaxedProduct,
+    *,
+    seeds: Iterable[int],
+    threads: int | None = None,
+    episodes: int,
+    horizon: int,
+    exploration: Schedule | None = None,
+    learning_rate: Schedule | None = None,
+    random_start: bool = True,
+    zero_cost_exploration: float = 0.5,
+    progress: bool = True,
+    chunk_episodes: int | None = None,
+) -> list[TrainResult]:
+    """Independent runs of :func:`train`, one per seed, on `threads` threads (default: one
+    per core). Each result equals ``train(..., seed=s)``, whatever the thread count.
+
+    Rayon's threads do not survive ``fork``: in a forked child, use ``threads=1`` or train
+    before forking only in the parent.
+    """
+    seed_list: Sequence[int] = list(seeds)
+    if not seed_list:
+        return []
+    group = TrainerGroup(
+        product,
+        seeds=list(seed_list),
+        episodes=episodes,
+        horizon=horizon,
+        exploration=DEFAULT_EXPLORATION if exploration is None else exploration,
+        learning_rate=DEFAULT_LEARNING_RATE if learning_rate is None else learning_rate,
+        random_start=random_start,
+        zero_cost_exploration=zero_cost_exploration,
+    )
+    workers = threads if threads is not None else (os.cpu_count() or 1)
+    # The speed measured is that of the whole group: scale the chunk so each takes the same time.
+    chunks = _Chunks(chunk_episodes, horizon * max(1, len(seed_list) // max(1, workers)))
+    start = time.perf_counter()
+    desc = f"{len(seed_list)} seeds"
+    interrupted = False
+    with tqdm(total=episodes, unit="ep", disable=not progress, desc=desc) as bar:
+        try:
+            _loop(lambda n: group.run(n, threads), episodes, 0, chunks, bar)
+        except KeyboardInterrupt:
+            interrupted = True
+    seconds = time.perf_counter() - start
+    results = [_result(t, product, seconds, interrupted) for t in group.take_trainers()]
+    if interrupted:
+        raise TrainingInterrupted(results) from None
+    return results
