@@ -1,0 +1,23 @@
+"""The paper's case studies (SPEC §9) as scenario files; ``examples/`` at the repository root
+links here, so the same files ship in the wheel."""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+
+def names() -> list[str]:
+    """Names of the shipped scenarios (file stems), sorted."""
+    return sorted(p.name[: -len(".toml")] for p in resources.files(__name__).iterdir()
+                  if p.name.endswith(".toml"))
+
+
+def path(name: str) -> Path:
+    """The file of a shipped scenario, by name (``"case1"`` or ``"case1.toml"``)."""
+    stem = name[: -len(".toml")] if name.endswith(".toml") else name
+    if stem not in names():
+        raise FileNotFoundError(
+            f"no shipped scenario named {name!r}; the scenarios are {', '.join(names())}"
+        )
+    return Path(str(resources.files(__name__).joinpath(f"{stem}.toml")))
