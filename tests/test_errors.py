@@ -18,7 +18,19 @@ from ldgba_rl import (
 
 
 @pytest.mark.parametrize(
-    "cls", [ParseError, HoaError, StateLimitError, TranslateError, UnknownApError]
+    "cls",
+    [
+        ParseError,
+        HoaError,
+        StateLimitError,
+        TranslateError,
+        UnknownApError,
+        ldgba_rl.MdpError,
+        ldgba_rl.ProductError,
+        ldgba_rl.TrainError,
+        ldgba_rl.PolicyFileError,
+        ldgba_rl.ScenarioError,
+    ],
 )
 def test_every_error_derives_from_ldgba_error(cls: type[Exception]) -> None:
     assert issubclass(cls, LdgbaError)
@@ -42,6 +54,22 @@ def test_public_names() -> None:
         "StateLimitError",
         "TranslateError",
         "UnknownApError",
+        "MdpError",
+        "ProductError",
+        "TrainError",
+        "PolicyFileError",
+        "ScenarioError",
+        "MDP",
+        "RelaxedProduct",
+        "Trainer",
+        "TrainerGroup",
+        "Policy",
+        "Scenario",
+        "TrainResult",
+        "TrainingInterrupted",
+        "train",
+        "train_many",
+        "rollout_summary",
         "__version__",
     }
     assert set(ldgba_rl.__all__) == expected

@@ -39,7 +39,9 @@ def test_stubs_list_exactly_the_module_names() -> None:
     assert _public(set(_stub_top_level())) == runtime
 
 
-@pytest.mark.parametrize("cls", ["Formula", "Automaton"])
+@pytest.mark.parametrize(
+    "cls", ["Formula", "Automaton", "MDP", "RelaxedProduct", "Trainer", "TrainerGroup", "Policy"]
+)
 def test_stub_members_exist_at_runtime(cls: str) -> None:
     node = _stub_top_level()[cls]
     assert isinstance(node, ast.ClassDef)

@@ -1,7 +1,8 @@
-"""The ``ldgba-rl`` command line.
+"""The ``ldgba-rl`` command line: ``translate``, ``train`` and ``demo``.
 
-Every failure the user can cause (bad option, unreadable file, malformed formula, state cap)
-ends with exit code 2 and one line ``ldgba-rl: error: ...`` on stderr, never a traceback.
+Every failure the user can cause (bad option, unreadable or malformed file, malformed formula,
+state cap, bad hyper-parameter, occupied run folder) ends with exit code 2 and one line
+``ldgba-rl: error: ...`` on stderr, never a traceback. Ctrl-C ends with exit code 130.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import NoReturn, TextIO
 
 from ldgba_rl import Automaton, LdgbaError, __version__
+from ldgba_rl import learn_cli
 
 PROG = "ldgba-rl"
 EXIT_USAGE = 2
@@ -78,10 +80,15 @@ def _add_translate(sub: argparse._SubParsersAction[_Parser]) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand."""
-    parser = _Parser(prog=PROG, description="LTL to LDGBA translation (ldgba-rl).")
+    parser = _Parser(
+        prog=PROG,
+        description="LTL to LDGBA translation and learning under soft LTL constraints (ldgba-rl).",
+    )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     _add_translate(sub)
+    learn_cli.add_train(sub, _positive_int)
+    learn_cli.add_demo(sub, _positive_int)
     return parser
 
 
@@ -141,11 +148,14 @@ def _run_translate(args: argparse.Namespace, out: TextIO) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     args = build_parser().parse_args(argv)
-    run: Callable[[argparse.Namespace, TextIO], None] = args.run
+    run: Callable[[argparse.Namespace, TextIO], int | None] = args.run
     try:
-        run(args, sys.stdout)
-    except (CliError, LdgbaError) as e:
+        code = run(args, sys.stdout)
+    except (CliError, LdgbaError, learn_cli.RunFolderError) as e:
         _fail(str(e))
+    except OSError as e:
+        where = f"{e.filename}: " if e.filename else ""
+        _fail(f"{where}{e.strerror or e}")
     except BrokenPipeError:
         # The reader (e.g. `head`) went away: not an error of ours. Point stdout at devnull
         # so the interpreter's final flush does not raise again.
@@ -153,4 +163,4 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     except KeyboardInterrupt:
         return 130
-    return 0
+    return code or 0

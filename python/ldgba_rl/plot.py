@@ -73,10 +73,12 @@ def _colours(aps: list[str]) -> dict[str, Any]:
     from matplotlib import colormaps
 
     palette = colormaps["tab10"]
+    # Red (tab10 index 3) is kept for obstacles.
+    order = [2, 4, 1, 9, 0, 5, 6, 8, 7]
     out: dict[str, Any] = {}
     others = [a for a in aps if a != "obs"]
     for i, ap in enumerate(others):
-        out[ap] = palette((i + 2) % 10)
+        out[ap] = palette(order[i % len(order)])
     out["obs"] = (0.85, 0.1, 0.1, 1.0)
     return out
 
@@ -131,8 +133,7 @@ def plot_grid(
         ys, xs = pts[:, 0] + 0.5 + jitter * 0.3, pts[:, 1] + 0.5 + jitter * 0.3
         ax.plot(xs, ys, color="0.2", lw=1, alpha=0.6)
         ax.scatter(xs, ys, c=np.arange(n), cmap="viridis", s=10, zorder=3)
-        ax.scatter([xs[0]], [ys[0]], marker="*", s=200, color="green", zorder=4, label="start")
-        ax.legend(loc="upper right", fontsize=8)
+        ax.scatter([xs[0]], [ys[0]], marker="*", s=250, color="gold", edgecolors="black", zorder=4)
     ax.set_xlim(0, cols)
     ax.set_ylim(rows, 0)
     ax.set_aspect("equal")
@@ -140,7 +141,8 @@ def plot_grid(
     ax.set_yticks(np.arange(rows) + 0.5, [str(r) for r in range(rows)] if rows <= 25 else [])
     ax.set_xlabel("column")
     ax.set_ylabel("row")
-    ax.set_title(title or f"trajectory (first {steps} steps)")
+    shown = f"first {steps} steps, ★ = start, dark to light = early to late"
+    ax.set_title(f"{title}\n({shown})" if title else shown, fontsize=10)
     return _save(fig, path)
 
 

@@ -1,0 +1,167 @@
+"""The learning subcommands of ``ldgba-rl``: ``train SCENARIO.toml`` and ``demo``."""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TextIO
+
+from ldgba_rl import run, scenarios
+from ldgba_rl.run import RunFolderError
+from ldgba_rl.scenario import REWARDS, Scenario
+from ldgba_rl.training import TrainingInterrupted, TrainResult, train
+
+__all__ = ["RunFolderError", "add_demo", "add_train"]
+
+EXIT_INTERRUPTED = 130
+
+
+def _non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
+
+
+def add_train(sub: Any, positive_int: Callable[[str], int]) -> None:
+    """Register ``train``."""
+    p = sub.add_parser(
+        "train",
+        help="learn a policy for a scenario",
+        description="Learn a policy for a scenario file and write a run folder: config.toml, "
+        "policy.json, stats.npz, report.json and PNG plots.",
+    )
+    p.add_argument("scenario", metavar="SCENARIO.toml",
+                   help="a scenario file, or the name of a shipped one (case1, ..., table1_40)")
+    p.add_argument("--episodes", type=positive_int, metavar="N", help="override [train] episodes")
+    p.add_argument("--seed", type=_seed, metavar="S", help="override [train] seed")
+    p.add_argument("--reward", choices=REWARDS,
+                   help="override [train] reward; 'paper' also takes β, γ and r_acc from [paper]")
+    p.add_argument("--beta", type=_non_negative_float, metavar="B", help="override β")
+    p.add_argument("--out", metavar="DIR", help="run folder (default runs/<scenario>-<seed>)")
+    p.add_argument("--force", action="store_true", help="write into a non-empty run folder")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(run=_run_train)
+
+
+def add_demo(sub: Any, positive_int: Callable[[str], int]) -> None:
+    """Register ``demo``."""
+    p = sub.add_parser(
+        "demo",
+        help="train the paper's case 1 and report",
+        description="Train the paper's case 1 with its scenario defaults, print a short report, "
+        "and draw the greedy trajectory and the learning curves.",
+    )
+    p.add_argument("--episodes", type=positive_int, metavar="N", help="override the episodes")
+    p.add_argument("--seed", type=_seed, metavar="S", help="override the seed")
+    p.add_argument("--out", metavar="DIR", help="folder for the plots (default: a new temporary one)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(run=_run_demo)
+
+
+def _load(name: str) -> Scenario:
+    path = Path(name)
+    if not path.exists() and name.removesuffix(".toml") in scenarios.names():
+        path = scenarios.path(name)
+    return Scenario.from_toml(path)
+
+
+def _train(scenario: Scenario, progress: bool) -> tuple[TrainResult, bool]:
+    """Train with the scenario's parameters; (result, interrupted)."""
+    t = scenario.train_params
+    try:
+        result = train(
+            scenario.product(),
+            episodes=t["episodes"],
+            horizon=t["horizon"],
+            seed=t["seed"],
+            exploration=t["exploration"],
+            learning_rate=t["learning_rate"],
+            random_start=t["random_start"],
+            zero_cost_exploration=t["zero_cost_exploration"],
+            progress=progress,
+        )
+    except TrainingInterrupted as e:
+        assert e.result is not None
+        return e.result, True
+    return result, False
+
+
+def _run_train(args: argparse.Namespace, out: TextIO) -> int:
+    base = _load(args.scenario)
+    scenario = base.with_overrides(args.episodes, args.seed, args.reward, args.beta)
+    seed = scenario.train_params["seed"]
+    folder = Path(args.out) if args.out else Path("runs") / f"{scenario.name}-{seed}"
+    # The product is built before the folder is made, so a bad scenario leaves nothing behind.
+    scenario.product()
+    run.prepare(folder, args.force)
+    result, interrupted = _train(scenario, not args.no_progress)
+    if interrupted:
+        # What the folder holds must rerun to what it shows: record the episodes actually run.
+        scenario = scenario.with_overrides(episodes=max(1, result.episodes))
+    rep = run.write(folder, scenario, result, say=lambda line: print(line, file=out))
+    roll = rep["rollout"]
+    print(
+        f"{scenario.name}: {result.episodes} episodes, {result.steps} steps in "
+        f"{result.seconds:.1f} s ({result.steps_per_second / 1e6:.2f} M steps/s); greedy rollout "
+        f"of {roll['steps']} steps: {roll['accepting_rounds']} rounds, "
+        f"violation cost {roll['violation_cost']}",
+        file=out,
+    )
+    print(f"wrote {folder}", file=out)
+    if interrupted:
+        print(f"interrupted: the run folder holds the first {result.episodes} episodes", file=out)
+        return EXIT_INTERRUPTED
+    return 0
+
+
+def _run_demo(args: argparse.Namespace, out: TextIO) -> int:
+    scenario = Scenario.from_toml(scenarios.path("case1")).with_overrides(args.episodes, args.seed)
+    if args.out:
+        folder = Path(args.out)
+        run.prepare(folder, force=True)
+    else:
+        folder = Path(tempfile.mkdtemp(prefix="ldgba-rl-demo-"))
+    aut = scenario.automaton()
+    result, interrupted = _train(scenario, not args.no_progress)
+    product = result.product
+    assert product is not None
+    rollout = result.policy.rollout(run.ROLLOUT_STEPS, scenario.train_params["seed"])
+    summary = run.report(scenario, result, rollout)["rollout"]
+    per_1000 = 1000 * summary["accepting_rounds"] / max(1, summary["steps"])
+    visits = ", ".join(f"{ap} {n}" for ap, n in summary["ap_visits"].items())
+    lines = [
+        f"ldgba-rl demo: {scenario.description}",
+        f"  task       {scenario.formula}",
+        f"  automaton  {aut.num_states} state(s), {aut.num_acceptance_sets} acceptance sets",
+        f"  MDP        {product.num_mdp_states} states (5x5 cells x 8 headings)",
+        f"  product    {product.num_states} states, {product.num_pairs} state-action pairs",
+        f"  training   {result.episodes} episodes, {result.steps} steps in {result.seconds:.1f} s "
+        f"({result.steps_per_second / 1e6:.2f} M steps/s)"
+        + (" - interrupted" if interrupted else ""),
+        f"  greedy rollout of {summary['steps']} steps from the start:",
+        f"    rounds     {summary['accepting_rounds']} ({per_1000:.1f} per 1000 steps; a round "
+        "visits b1, b2 and b3)",
+        f"    violations {summary['violation_cost']} (cost summed over the steps)",
+        f"    AP visits  {visits}",
+    ]
+    for line in lines:
+        print(line, file=out)
+    for line in run.plots(folder, scenario.name, result, rollout):
+        print(f"  {line}", file=out)
+    return EXIT_INTERRUPTED if interrupted else 0

@@ -1,0 +1,71 @@
+"""Rollout summaries, rolling means and the PNG plots."""
+
+from __future__ import annotations
+
+import builtins
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from learn_fixtures import corridor_product
+from ldgba_rl import MDP, Scenario, rollout_summary, scenarios, train
+from ldgba_rl import plot
+from ldgba_rl.report import rolling_mean
+
+
+def test_summary_counts_label_visits() -> None:
+    r = train(corridor_product(), episodes=500, horizon=30, seed=0, progress=False)
+    roll = r.policy.rollout(400, 1)
+    s = rollout_summary(r.policy, roll)
+    assert {"steps", "accepting_rounds", "violation_cost", "ap_visits"} <= set(s)
+    assert s["steps"] == 400 and set(s["ap_visits"]) == {"a", "b", "obs"}
+    labels = r.policy.step_labels(roll)
+    assert s["ap_visits"]["a"] == sum("a" in x for x in labels)
+    assert s["accepting_rounds"] == int(roll["round"].sum())
+    assert s["violation_cost"] == int(roll["cost"].sum())
+
+
+def test_rolling_mean() -> None:
+    x = np.array([1.0, 3.0, 5.0, 7.0])
+    assert np.allclose(rolling_mean(x, 2), [1.0, 2.0, 4.0, 6.0])
+    assert np.allclose(rolling_mean(x, 10), [1.0, 2.0, 3.0, 4.0])
+    assert rolling_mean(np.array([]), 3).size == 0
+
+
+def is_png(path: Path) -> bool:
+    return path.read_bytes().startswith(b"\x89PNG")
+
+
+def test_grid_trajectory_and_curves(tmp_path: Path) -> None:
+    sc = Scenario.from_toml(scenarios.path("case1"))
+    r = sc.train(episodes=100, progress=False)
+    roll = r.policy.rollout(200, 0)
+    assert is_png(plot.plot_trajectory(r.policy, roll, tmp_path / "t.png"))
+    assert is_png(plot.plot_learning_curves(r.stats, tmp_path / "c.png", window=10))
+    assert plot.grid_cells(sc.mdp()) is not None
+
+
+def test_region_graph_plot(tmp_path: Path) -> None:
+    sc = Scenario.from_toml(scenarios.path("case4b"))
+    r = sc.train(episodes=50, progress=False)
+    assert is_png(plot.plot_trajectory(r.policy, r.policy.rollout(300, 0), tmp_path / "o.png"))
+    assert len(plot.region_edges(sc.mdp())) == 4 + 5
+    generic = MDP.region_graph({"A": {"a": 1.0}, "B": {}, "C": {}}, [("A", "B"), ("B", "C")], "A")
+    assert plot.grid_cells(generic) is None
+    assert is_png(plot.plot_regions(generic, tmp_path / "g.png"))
+
+
+def test_missing_matplotlib_is_a_clear_import_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    real_import = builtins.__import__
+
+    def no_matplotlib(name: str, *args: Any, **kwargs: Any) -> Any:
+        if name.startswith("matplotlib"):
+            raise ImportError(f"No module named {name!r}")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_matplotlib)
+    assert not plot.available()
+    with pytest.raises(ImportError, match=r"pip install 'ldgba-rl\[plot\]'"):
+        plot.plot_learning_curves({"return": np.zeros(3)}, "x.png")
