@@ -111,9 +111,6 @@ def _run_train(args: argparse.Namespace, out: TextIO) -> int:
     scenario.product()
     run.prepare(folder, args.force)
     result, interrupted = _train(scenario, not args.no_progress)
-    if interrupted:
-        # What the folder holds must rerun to what it shows: record the episodes actually run.
-        scenario = scenario.with_overrides(episodes=max(1, result.episodes))
     rep = run.write(folder, scenario, result, say=lambda line: print(line, file=out))
     roll = rep["rollout"]
     print(
@@ -125,6 +122,7 @@ def _run_train(args: argparse.Namespace, out: TextIO) -> int:
     )
     print(f"wrote {folder}", file=out)
     if interrupted:
+        # config.toml keeps the configured total: the ε schedule depends on it.
         print(f"interrupted: the run folder holds the first {result.episodes} episodes", file=out)
         return EXIT_INTERRUPTED
     return 0

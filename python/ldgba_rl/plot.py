@@ -123,7 +123,8 @@ def plot_grid(
                 ax.add_patch(Rectangle((c, r), 1, 1, color=colours[ap], alpha=0.25 + 0.6 * probs[ap]))
                 if not small:
                     text = "\n".join(f"{a}{_short(p)}" for a, p in sorted(probs.items()))
-                    ax.text(c + 0.5, r + 0.5, text, ha="center", va="center", fontsize=8)
+                    # In a corner, so that the trajectory through the centre does not hide it.
+                    ax.text(c + 0.06, r + 0.06, text, ha="left", va="top", fontsize=7, zorder=5)
     if rollout is not None and len(rollout["s"]) > 0:
         n = min(steps, len(rollout["s"]))
         idx = np.asarray(rollout["s"][:n], dtype=np.int64)
