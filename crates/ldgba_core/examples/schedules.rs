@@ -1,7 +1,9 @@
 //! Measure learning schedules against the exact optimum on the paper's case 1.
 //!
 //! `cargo run --release -p ldgba_core --example schedules -- EPISODES HORIZON OMEGA EPS_END
-//! ZERO_COST SEEDS [fixed]`
+//! ZERO_COST SEEDS [random|fixed] [multi|paper:BETA] [ours|paper-schedules]`
+//!
+//! OMEGA = 1 with `paper-schedules` gives the paper's α = 1/N and ε = 1/k.
 
 use ldgba_core::analysis::{policy_value, start_states, value_iteration};
 use ldgba_core::learn::{Exploration, LearningRate, Policy, TrainConfig, Trainer};
@@ -20,9 +22,13 @@ fn main() {
     let zero = num(4, 0.0);
     let seeds = num(5, 3.0) as u64;
     let random_start = args.get(6).map(|s| s != "fixed").unwrap_or(true);
+    let reward = match args.get(7).and_then(|s| s.strip_prefix("paper:")) {
+        Some(beta) => RewardConfig::paper(beta.parse().expect("beta")),
+        None => RewardConfig::default(),
+    };
+    let paper_schedules = args.get(8).is_some_and(|s| s == "paper-schedules");
     let mdp = paper_case1().expect("case 1");
     let aut = translate(PAPER_CASE1_TASK, &TranslateOptions::default()).expect("formula");
-    let reward = RewardConfig::default();
     let p = Arc::new(
         Product::new(&mdp, &aut, ProductMode::Relaxed, reward, DEFAULT_MAX_PAIRS).expect("product"),
     );
@@ -42,18 +48,22 @@ fn main() {
         t0.elapsed().as_secs_f64(),
     );
     for seed in 0..seeds {
-        let cfg = TrainConfig {
-            episodes,
-            horizon,
-            exploration: Exploration::Linear {
-                start: 1.0,
-                end: eps_end,
-                fraction: 0.5,
-            },
-            learning_rate: LearningRate::Polynomial(omega),
-            random_start,
-            zero_cost_exploration: zero,
-            seed,
+        let cfg = if paper_schedules {
+            TrainConfig::paper(episodes, horizon, seed)
+        } else {
+            TrainConfig {
+                episodes,
+                horizon,
+                exploration: Exploration::Linear {
+                    start: 1.0,
+                    end: eps_end,
+                    fraction: 0.5,
+                },
+                learning_rate: LearningRate::Polynomial(omega),
+                random_start,
+                zero_cost_exploration: zero,
+                seed,
+            }
         };
         let mut t = Trainer::new(p.clone(), cfg).expect("config");
         let t1 = std::time::Instant::now();
