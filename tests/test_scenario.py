@@ -45,7 +45,7 @@ def test_shipped_scenarios_build(name: str) -> None:
     t = sc.train_params
     assert (t["reward"], t["beta"], t["gamma"], t["gamma_b"]) == ("multi-discount", 1.0, 0.999, 0.9)
     assert t["exploration"] == {"kind": "linear", "start": 1.0, "end": 0.05, "fraction": 0.5}
-    assert t["learning_rate"] == {"kind": "polynomial", "omega": 0.6}
+    assert t["learning_rate"] == {"kind": "polynomial", "omega": 0.5}
     assert t["zero_cost_exploration"] == 0.5
     assert sc.paper["horizon"] == t["horizon"]
     product = sc.product()

@@ -25,8 +25,8 @@ Schedule = Mapping[str, Any]
 DEFAULT_EXPLORATION: dict[str, Any] = {"kind": "linear", "start": 1.0, "end": 0.05, "fraction": 0.5}
 """ε falls linearly from 1 to 0.05 over the first half of training (measured on case 1, SPEC §7)."""
 
-DEFAULT_LEARNING_RATE: dict[str, Any] = {"kind": "polynomial", "omega": 0.6}
-"""α = N(x, u)^-0.6 (measured on case 1, SPEC §7)."""
+DEFAULT_LEARNING_RATE: dict[str, Any] = {"kind": "polynomial", "omega": 0.5}
+"""α = N(x, u)^-0.5 (measured on case 1 against the exact optimum, docs/learning.md)."""
 
 PAPER_EXPLORATION: dict[str, Any] = {"kind": "inverse"}
 """The paper's ε_k = 1/k."""
