@@ -35,21 +35,20 @@ fn translate_arena(
         .map_err(|e| format!("translate_formula failed: {e}"))
 }
 
-/// Translate both ways and check both automata (the second only when it differs).
-fn check_both(
-    arena: &mut Arena,
-    f: FId,
-    cfg: CheckConfig,
-    rng: &mut TestRng,
-) -> Result<(), String> {
+/// Translate every way and check each automaton (the others only when they differ).
+fn check_all(arena: &mut Arena, f: FId, cfg: CheckConfig, rng: &mut TestRng) -> Result<(), String> {
     let text = formula_text(arena, f);
     let ctx = |e: String| format!("{e}\n  formula: {text}");
     let default = translate_arena(arena, f, &options(Construction::Auto)).map_err(&ctx)?;
     let symmetric = translate_arena(arena, f, &options(Construction::Symmetric)).map_err(&ctx)?;
+    let asymmetric = translate_arena(arena, f, &options(Construction::Asymmetric)).map_err(&ctx)?;
     let checker = Checker::new(arena, f, cfg, rng);
     checker.check(&default, "default")?;
     if symmetric != default {
         checker.check(&symmetric, "symmetric")?;
+    }
+    if asymmetric != default && asymmetric != symmetric {
+        checker.check(&asymmetric, "asymmetric")?;
     }
     Ok(())
 }
@@ -63,7 +62,7 @@ fn random_formulas_match_the_evaluator() {
         let (mut arena, aps) = arena_with_aps(rng.random_range(3..=4));
         let size = rng.random_range(1..=MAX_SIZE);
         let f = random_formula(&mut arena, &mut rng, size, &aps);
-        check_both(&mut arena, f, CheckConfig::STANDARD, &mut rng)
+        check_all(&mut arena, f, CheckConfig::STANDARD, &mut rng)
     });
     assert_no_failures(&format!("random formulas (seed {seed:#x})"), n, &failures);
 }
@@ -100,11 +99,12 @@ fn bench_formulas() -> Vec<BenchFormula> {
         .collect()
 }
 
-/// A bench formula with our two translations of its text.
+/// A bench formula with our translations of its text.
 struct Translated {
     bench: BenchFormula,
     default: Result<Automaton, String>,
     symmetric: Result<Automaton, String>,
+    asymmetric: Result<Automaton, String>,
 }
 
 /// The bench formulas translated once per test binary (shared by the tests below).
@@ -120,15 +120,17 @@ fn translated() -> &'static [Translated] {
             (
                 run(&bench[i].text, Construction::Auto),
                 run(&bench[i].text, Construction::Symmetric),
+                run(&bench[i].text, Construction::Asymmetric),
             )
         });
         bench
             .into_iter()
             .zip(results)
-            .map(|(bench, (default, symmetric))| Translated {
+            .map(|(bench, (default, symmetric, asymmetric))| Translated {
                 bench,
                 default,
                 symmetric,
+                asymmetric,
             })
             .collect()
     })
@@ -163,6 +165,10 @@ fn bench_formulas_match_the_evaluator() {
         if symmetric != default {
             checker.check(symmetric, &format!("symmetric: {text}"))?;
         }
+        let asymmetric = t.asymmetric.as_ref().map_err(ctx)?;
+        if asymmetric != default && asymmetric != symmetric {
+            checker.check(asymmetric, &format!("asymmetric: {text}"))?;
+        }
         Ok(())
     });
     assert_no_failures("bench formulas", all.len(), &failures);
@@ -181,20 +187,26 @@ fn state_totals_are_below_owl() {
         Ok(a) => a.num_states() as u64,
         Err(e) => panic!("{text}: {e}"),
     };
-    let ours: Vec<(u64, u64)> = all
+    let ours: Vec<(u64, u64, u64)> = all
         .iter()
         .map(|t| {
             (
                 count(&t.default, &t.bench.text),
                 count(&t.symmetric, &t.bench.text),
+                count(&t.asymmetric, &t.bench.text),
             )
         })
         .collect();
     let ours_default: u64 = ours.iter().map(|o| o.0).sum();
     let ours_symmetric: u64 = ours.iter().map(|o| o.1).sum();
+    let ours_asymmetric: u64 = ours.iter().map(|o| o.2).sum();
+    let asymmetric_wins = ours.iter().filter(|o| o.2 < o.1).count();
+    let symmetric_wins = ours.iter().filter(|o| o.1 < o.2).count();
     println!(
-        "states over {} formulas: ours default {ours_default}, ours symmetric {ours_symmetric}; \
-         Owl symmetric {owl_symmetric}, Owl symmetric portfolio {owl_portfolio}",
+        "states over {} formulas: ours default {ours_default}, ours symmetric {ours_symmetric}, \
+         ours asymmetric {ours_asymmetric}; Owl symmetric {owl_symmetric}, Owl symmetric \
+         portfolio {owl_portfolio}; asymmetric smaller on {asymmetric_wins} formulas, \
+         symmetric smaller on {symmetric_wins}",
         all.len()
     );
     let mut larger: Vec<(u64, u64, &str)> = all
@@ -206,6 +218,15 @@ fn state_totals_are_below_owl() {
     larger.sort_by_key(|l| std::cmp::Reverse(l.0 - l.1));
     for (o, w, text) in larger.iter().take(10) {
         println!("  larger than Owl symmetric: ours {o}, Owl {w}: {text}");
+    }
+    for (t, o) in all.iter().zip(&ours) {
+        assert!(
+            o.0 <= o.1.min(o.2),
+            "the portfolio kept {} states, a single construction gives {}: {}",
+            o.0,
+            o.1.min(o.2),
+            t.bench.text
+        );
     }
     assert!(
         ours_default < owl_symmetric,

@@ -202,6 +202,37 @@ impl Bdd {
         r
     }
 
+    /// Whether `a` implies `b`.
+    pub fn implies(&mut self, a: Ref, b: Ref) -> bool {
+        let nb = self.not(b);
+        self.and(a, nb) == FALSE
+    }
+
+    /// `f` with variable `v` fixed to `value`.
+    pub fn assign(&mut self, f: Ref, v: u32, value: bool) -> Ref {
+        let mut memo = FxHashMap::default();
+        self.assign_rec(f, v, value, &mut memo)
+    }
+
+    fn assign_rec(&mut self, f: Ref, v: u32, value: bool, memo: &mut FxHashMap<Ref, Ref>) -> Ref {
+        let n = self.nodes[f as usize];
+        // Variables grow towards the terminals, whose variable is the largest.
+        if n.var > v {
+            return f;
+        }
+        if n.var == v {
+            return if value { n.hi } else { n.lo };
+        }
+        if let Some(&r) = memo.get(&f) {
+            return r;
+        }
+        let lo = self.assign_rec(n.lo, v, value, memo);
+        let hi = self.assign_rec(n.hi, v, value, memo);
+        let r = self.mk(n.var, lo, hi);
+        memo.insert(f, r);
+        r
+    }
+
     /// Variables the function depends on, sorted.
     pub fn support(&self, f: Ref) -> Vec<u32> {
         let mut seen = rustc_hash::FxHashSet::default();
@@ -290,6 +321,9 @@ mod tests {
         let dm = b.or(nx, nny);
         assert_eq!(nxy, dm);
         assert_eq!(b.ite(x, y, FALSE), xy);
+        assert!(b.implies(xy, x) && !b.implies(x, xy));
+        assert_eq!(b.assign(xy, 0, true), y);
+        assert_eq!(b.assign(xy, 1, false), FALSE);
     }
 
     #[test]

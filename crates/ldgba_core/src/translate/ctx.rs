@@ -74,7 +74,8 @@ impl<'a> Ctx<'a> {
         self.atom_of_var[(var - self.n_ap) as usize]
     }
 
-    fn atom_var(&mut self, f: FId) -> Ref {
+    /// The BDD variable standing for a temporal formula.
+    pub fn atom_var(&mut self, f: FId) -> Ref {
         let v = match self.var_of_atom.get(&f) {
             Some(&v) => v,
             None => {

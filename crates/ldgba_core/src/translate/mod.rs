@@ -1,7 +1,9 @@
-//! LTL → LDGBA translation (SPEC §3): simplify, build with the symmetric construction,
-//! then apply language-preserving reductions.
+//! LTL → LDGBA translation (SPEC §3): simplify, build with the symmetric and/or the
+//! asymmetric construction, apply language-preserving reductions, keep the smallest.
 
+mod asymmetric;
 mod bdd;
+mod common;
 mod ctx;
 mod raw;
 mod reduce;
@@ -69,6 +71,33 @@ pub enum TranslateError {
     },
 }
 
+/// One construction with one monitor layout.
+#[derive(Clone, Copy)]
+enum Variant {
+    Symmetric { round_robin: bool },
+    Asymmetric { merged: bool },
+}
+
+/// The portfolio of a construction choice, in order of preference on ties: parallel
+/// monitors first (the learner may then satisfy obligations in any order), the symmetric
+/// construction before the asymmetric one.
+fn variants(construction: Construction) -> &'static [Variant] {
+    use Variant::*;
+    match construction {
+        Construction::Auto => &[
+            Symmetric { round_robin: false },
+            Symmetric { round_robin: true },
+            Asymmetric { merged: false },
+            Asymmetric { merged: true },
+        ],
+        Construction::Symmetric => &[
+            Symmetric { round_robin: false },
+            Symmetric { round_robin: true },
+        ],
+        Construction::Asymmetric => &[Asymmetric { merged: false }, Asymmetric { merged: true }],
+    }
+}
+
 /// Parse and translate an LTL formula.
 pub fn translate(text: &str, opts: &TranslateOptions) -> Result<Automaton, TranslateError> {
     let mut arena = Arena::new();
@@ -97,21 +126,24 @@ pub fn translate_formula(
     } else {
         crate::ltl::nnf(arena, f)
     };
-    let mut ctx = ctx::Ctx::new(arena, &ap_ids);
     let max = opts.max_states.max(1);
-    let mut best: Option<raw::Raw> = None;
-    // Portfolio over the monitor layouts: parallel GF-monitors first (kept on ties, as the
-    // learner may then satisfy obligations in any order), round-robin ones second.
-    for round_robin in [false, true] {
-        let mut raw = match symmetric::build(&mut ctx, g, max, round_robin) {
+    let mut best: Option<Automaton> = None;
+    let mut first_err = None;
+    for &variant in variants(opts.construction) {
+        // A fresh context per variant keeps each result independent of the others, so
+        // the portfolio returns exactly the smallest of them.
+        let mut ctx = ctx::Ctx::new(arena, &ap_ids);
+        let built = match variant {
+            Variant::Symmetric { round_robin } => symmetric::build(&mut ctx, g, max, round_robin),
+            Variant::Asymmetric { merged } => asymmetric::build(&mut ctx, g, max, merged),
+        };
+        // One layout can blow up where another does not: only fail if all do.
+        let mut raw = match built {
             Ok(r) => r,
-            Err(e) if best.is_none() && !round_robin => {
-                // The product layout can blow up where the round-robin one does not.
-                let _ = e;
+            Err(e) => {
+                first_err.get_or_insert(e);
                 continue;
             }
-            Err(e) if best.is_none() => return Err(e),
-            Err(_) => continue,
         };
         if opts.simplify {
             reduce::reduce(&mut raw, &mut ctx.bdd);
@@ -120,13 +152,12 @@ pub fn translate_formula(
         }
         if best
             .as_ref()
-            .is_none_or(|b| raw.states.len() < b.states.len())
+            .is_none_or(|b| raw.states.len() < b.num_states())
         {
-            best = Some(raw);
+            best = Some(raw.to_automaton(&mut ctx.bdd, names.clone()));
         }
     }
-    let raw = best.ok_or(TranslateError::StateLimit { limit: max })?;
-    Ok(raw.to_automaton(&mut ctx.bdd, names))
+    best.ok_or_else(|| first_err.unwrap_or(TranslateError::StateLimit { limit: max }))
 }
 
 #[cfg(test)]
@@ -148,10 +179,41 @@ mod tests {
 
     #[test]
     fn case1_is_one_state_three_sets() {
-        let mut a = Arena::new();
-        let f = phi1(&mut a);
-        let aut = translate_formula(&mut a, f, &TranslateOptions::default()).unwrap();
-        assert_eq!((aut.num_states(), aut.num_sets), (1, 3), "{aut:?}");
-        assert!(crate::automaton::is_limit_deterministic(&aut));
+        for construction in [
+            Construction::Auto,
+            Construction::Symmetric,
+            Construction::Asymmetric,
+        ] {
+            let mut a = Arena::new();
+            let f = phi1(&mut a);
+            let opts = TranslateOptions {
+                construction,
+                ..TranslateOptions::default()
+            };
+            let aut = translate_formula(&mut a, f, &opts).unwrap();
+            assert_eq!((aut.num_states(), aut.num_sets), (1, 3), "{aut:?}");
+            assert!(crate::automaton::is_limit_deterministic(&aut));
+        }
+    }
+
+    #[test]
+    fn state_cap_is_an_error_for_every_construction() {
+        for construction in [
+            Construction::Auto,
+            Construction::Symmetric,
+            Construction::Asymmetric,
+        ] {
+            let opts = TranslateOptions {
+                construction,
+                max_states: 3,
+                ..TranslateOptions::default()
+            };
+            let r = translate("G(a | Fb) & G(c | Fd) & F(e & X X f)", &opts);
+            assert_eq!(
+                r,
+                Err(TranslateError::StateLimit { limit: 3 }),
+                "{construction:?}"
+            );
+        }
     }
 }

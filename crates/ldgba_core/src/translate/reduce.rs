@@ -115,6 +115,11 @@ struct Inclusion {
 
 impl Inclusion {
     /// Whether L(a) ⊆ L(b) for states a, b of Q_D (b may be `DEAD`).
+    ///
+    /// Decided on the product of a and b, a pair being included iff it reaches no cycle
+    /// that sees every set on a's side and misses a set on b's. That settles every pair
+    /// the product visits, so all of them are memoised, and pairs already known to be
+    /// included are not expanded again.
     fn check(&mut self, raw: &Raw, bdd: &mut Bdd, a: u32, b: u32) -> bool {
         if a == b {
             return true;
@@ -122,10 +127,98 @@ impl Inclusion {
         if let Some(&r) = self.memo.get(&(a, b)) {
             return r;
         }
-        let r = included(raw, bdd, a, b);
-        self.memo.insert((a, b), r);
-        r
+        let mut index: FxHashMap<(u32, u32), usize> = FxHashMap::default();
+        let mut nodes = vec![(a, b)];
+        index.insert((a, b), 0);
+        let mut adj: Vec<Vec<(usize, u64, u64)>> = Vec::new();
+        let mut i = 0;
+        while i < nodes.len() {
+            let (x, y) = nodes[i];
+            i += 1;
+            match self.memo.get(&(x, y)) {
+                // A counterexample reachable from (a, b).
+                Some(false) => {
+                    self.memo.insert((a, b), false);
+                    return false;
+                }
+                Some(true) => {
+                    adj.push(Vec::new());
+                    continue;
+                }
+                None if x == y => {
+                    adj.push(Vec::new());
+                    continue;
+                }
+                None => {}
+            }
+            let mut out = Vec::new();
+            for (pair, ma, mb) in product_edges(raw, bdd, x, y) {
+                let j = *index.entry(pair).or_insert_with(|| {
+                    nodes.push(pair);
+                    nodes.len() - 1
+                });
+                out.push((j, ma, mb));
+            }
+            adj.push(out);
+        }
+        let bad = bad_nodes(raw, &adj);
+        for (v, &pair) in nodes.iter().enumerate() {
+            self.memo.insert(pair, !bad[v]);
+        }
+        !bad[0]
     }
+}
+
+/// Nodes of a product graph that reach a counterexample cycle: one that avoids some set j
+/// on b's side (the third component) and sees every set on a's side (the second).
+fn bad_nodes(raw: &Raw, adj: &[Vec<(usize, u64, u64)>]) -> Vec<bool> {
+    let n = adj.len();
+    let all = raw.all_sets();
+    let mut bad = vec![false; n];
+    for j in 0..raw.num_sets {
+        let bit = 1u64 << j;
+        let comp = sccs(n, |v| {
+            adj[v]
+                .iter()
+                .filter(|e| e.2 & bit == 0)
+                .map(|e| e.0)
+                .collect::<Vec<_>>()
+        });
+        let ncomp = comp.iter().copied().max().map_or(0, |m| m + 1);
+        let mut seen = vec![0u64; ncomp];
+        let mut cyclic = vec![false; ncomp];
+        for (v, out) in adj.iter().enumerate() {
+            for &(w, ma, mb) in out {
+                if mb & bit == 0 && comp[v] == comp[w] {
+                    seen[comp[v]] |= ma;
+                    cyclic[comp[v]] = true;
+                }
+            }
+        }
+        for v in 0..n {
+            let c = comp[v];
+            if cyclic[c] && seen[c] & all == all {
+                bad[v] = true;
+            }
+        }
+    }
+    // Everything that reaches a bad node is bad.
+    let mut preds: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (v, out) in adj.iter().enumerate() {
+        for &(w, _, _) in out {
+            preds[w].push(v);
+        }
+    }
+    let mut stack: Vec<usize> = (0..n).filter(|&v| bad[v]).collect();
+    while let Some(w) = stack.pop() {
+        for &v in &preds[w] {
+            if !bad[v] {
+                bad[v] = true;
+                stack.push(v);
+            }
+        }
+    }
+    bad
 }
 
 /// Product edges of two deterministic states: `(target pair, marks of a, marks of b)`.
@@ -147,52 +240,6 @@ fn product_edges(raw: &Raw, bdd: &mut Bdd, x: u32, y: u32) -> Vec<((u32, u32), u
         }
     }
     out
-}
-
-fn included(raw: &Raw, bdd: &mut Bdd, a: u32, b: u32) -> bool {
-    let mut index: FxHashMap<(u32, u32), usize> = FxHashMap::default();
-    let mut nodes = vec![(a, b)];
-    index.insert((a, b), 0);
-    let mut adj: Vec<Vec<(usize, u64, u64)>> = Vec::new();
-    let mut i = 0;
-    while i < nodes.len() {
-        let (x, y) = nodes[i];
-        let mut out = Vec::new();
-        for (pair, ma, mb) in product_edges(raw, bdd, x, y) {
-            let j = *index.entry(pair).or_insert_with(|| {
-                nodes.push(pair);
-                nodes.len() - 1
-            });
-            out.push((j, ma, mb));
-        }
-        adj.push(out);
-        i += 1;
-    }
-    let all = raw.all_sets();
-    // A counterexample is a cycle that sees every set of `a` and misses some set of `b`.
-    for j in 0..raw.num_sets {
-        let bit = 1u64 << j;
-        let comp = sccs(nodes.len(), |v| {
-            adj[v]
-                .iter()
-                .filter(|e| e.2 & bit == 0)
-                .map(|e| e.0)
-                .collect::<Vec<_>>()
-        });
-        let ncomp = comp.iter().copied().max().map_or(0, |m| m + 1);
-        let mut seen = vec![0u64; ncomp];
-        for (v, out) in adj.iter().enumerate() {
-            for &(w, ma, mb) in out {
-                if mb & bit == 0 && comp[v] == comp[w] {
-                    seen[comp[v]] |= ma | (1u64 << 63);
-                }
-            }
-        }
-        if seen.iter().any(|&s| s >> 63 == 1 && s & all == all) {
-            return false;
-        }
-    }
-    true
 }
 
 /// Drop ε-jumps whose target language is contained in another jump target's.
