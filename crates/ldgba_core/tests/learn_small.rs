@@ -203,3 +203,67 @@ fn policy_files_round_trip_and_reject_other_versions() {
     assert!(err.contains("version 99"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn violation_cost_is_the_hamming_distance_to_the_guard() {
+    // A one-state MDP whose label cycles through all 8 letters over (b1, b2, obs).
+    let labels: Vec<(u64, f64)> = (0..8u64).map(|l| (l, 1.0 / 8.0)).collect();
+    let mdp = Mdp {
+        aps: vec!["b1".into(), "b2".into(), "obs".into()],
+        state_names: vec!["s".into()],
+        action_names: vec!["stay".into()],
+        choices: vec![vec![Choice {
+            action: 0,
+            transitions: vec![Transition { next: 0, prob: 1.0 }],
+        }]],
+        labels: vec![labels],
+        initial: 0,
+    };
+    for f in [
+        "G((b1 & !obs) | (b2 & obs)) & GF b1",
+        "GF (b1 & b2 & !obs) & G(b1 -> X !b2)",
+        "a0",
+    ] {
+        let Ok(aut) = translate(f, &TranslateOptions::default()) else {
+            continue;
+        };
+        let Ok(p) = Product::new(
+            &mdp,
+            &aut,
+            ProductMode::Relaxed,
+            RewardConfig::default(),
+            DEFAULT_MAX_PAIRS,
+        ) else {
+            continue;
+        };
+        let bits: Vec<u32> = aut
+            .aps
+            .iter()
+            .map(|a| mdp.ap_index(a).unwrap() as u32)
+            .collect();
+        let to_letter = |l: u64| {
+            bits.iter()
+                .enumerate()
+                .fold(0u64, |acc, (i, &b)| acc | ((l >> b) & 1) << i)
+        };
+        let mut checked = 0;
+        for x in 0..p.num_states() {
+            let parts = p.decode(x);
+            let label = to_letter(mdp.labels[0][parts.label as usize].0);
+            let (_, len) = p.row(x);
+            for u in 0..len as u32 {
+                if let ldgba_core::product::ActionKind::Move { edge, .. } = p.action_kind(x, u) {
+                    let guard = &aut.states[parts.q as usize].edges[edge as usize].guard;
+                    let brute = (0..1u64 << aut.aps.len())
+                        .filter(|&s| guard.matches(s))
+                        .map(|s| (s ^ label).count_ones())
+                        .min()
+                        .unwrap();
+                    assert_eq!(p.action_cost(x, u), brute, "{f}: letter {label:b}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 0);
+    }
+}
