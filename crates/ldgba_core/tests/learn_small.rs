@@ -222,7 +222,7 @@ fn violation_cost_is_the_hamming_distance_to_the_guard() {
     for f in [
         "G((b1 & !obs) | (b2 & obs)) & GF b1",
         "GF (b1 & b2 & !obs) & G(b1 -> X !b2)",
-        "a0",
+        "b1 U (b2 & !obs)",
     ] {
         let Ok(aut) = translate(f, &TranslateOptions::default()) else {
             continue;
