@@ -1,5 +1,22 @@
-//! Exact analysis on the known model: optimal values of the training objective.
+//! Exact analysis on the known model (SPEC §8): explicit products, maximal end components,
+//! maximal reachability, feasibility (max Pr φ), exact policy evaluation, optimal values of
+//! the training objective, Storm/PRISM export and Theorem 1 parameter guidance.
 
+mod chain;
+mod error;
+mod evaluate;
+mod explicit;
+mod feasibility;
+mod mec;
+mod reach;
 mod value_iteration;
 
+pub use error::AnalysisError;
+pub use evaluate::{evaluate, evaluate_with, Bscc, EvalOptions, Evaluation};
+pub use explicit::{
+    explicit_product, product_start, ExplicitModel, LdgbaProduct, ModelKind, DEFAULT_MAX_STATES,
+};
+pub use feasibility::{feasibility, feasibility_with, Feasibility, FeasibilityOptions, Scheduler};
+pub use mec::{accepting_mecs, mec_decomposition, Mec};
+pub use reach::{can_reach, max_reachability, prob1_states, Reachability, DEFAULT_EPSILON};
 pub use value_iteration::{policy_value, reachable, start_states, value_iteration, Optimum};

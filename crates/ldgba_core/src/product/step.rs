@@ -77,6 +77,34 @@ impl Product {
         &self.label_aps[(self.lab_start[s as usize] + label) as usize]
     }
 
+    /// Probability of label `label` of MDP state `s` (its weight in the label distribution).
+    pub fn label_probability(&self, s: u32, label: u32) -> f64 {
+        let start = self.lab_start[s as usize] as usize;
+        prob_of(&self.lab_cum, start, start + label as usize)
+    }
+
+    /// Number of labels of MDP state `s`.
+    pub fn num_labels(&self, s: u32) -> u32 {
+        self.lab_start[s as usize + 1] - self.lab_start[s as usize]
+    }
+
+    /// The MDP's start state.
+    pub fn start_state(&self) -> u32 {
+        self.s0
+    }
+
+    /// The automaton's start state.
+    pub fn automaton_start(&self) -> u32 {
+        self.q0
+    }
+
+    /// The (state, label) index and automaton state of product state `x` as one number,
+    /// `sl · |Q| + q`: the same for every frontier, so it names a state of the frontierless
+    /// product.
+    pub fn block_of(&self, x: u32) -> u32 {
+        x / self.n_t
+    }
+
     /// Mask of all acceptance sets.
     pub fn all_sets(&self) -> u64 {
         self.all_sets
