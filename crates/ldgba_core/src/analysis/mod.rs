@@ -8,6 +8,7 @@ mod evaluate;
 mod explicit;
 mod feasibility;
 mod mec;
+mod optimum;
 mod reach;
 mod value_iteration;
 
@@ -18,5 +19,6 @@ pub use explicit::{
 };
 pub use feasibility::{feasibility, feasibility_with, Feasibility, FeasibilityOptions, Scheduler};
 pub use mec::{accepting_mecs, mec_decomposition, Mec};
+pub use optimum::{compare_policy, compare_q, Comparison, OptimumOptions};
 pub use reach::{can_reach, max_reachability, prob1_states, Reachability, DEFAULT_EPSILON};
 pub use value_iteration::{policy_value, reachable, start_states, value_iteration, Optimum};
