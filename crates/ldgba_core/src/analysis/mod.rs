@@ -6,6 +6,7 @@ mod chain;
 mod error;
 mod evaluate;
 mod explicit;
+mod export;
 mod feasibility;
 mod mec;
 mod optimum;
@@ -17,6 +18,7 @@ pub use evaluate::{evaluate, evaluate_with, Bscc, EvalOptions, Evaluation};
 pub use explicit::{
     explicit_product, product_start, ExplicitModel, LdgbaProduct, ModelKind, DEFAULT_MAX_STATES,
 };
+pub use export::{mdp_to_drn, mdp_to_prism, product_to_drn, product_to_prism, Export};
 pub use feasibility::{feasibility, feasibility_with, Feasibility, FeasibilityOptions, Scheduler};
 pub use mec::{accepting_mecs, mec_decomposition, Mec};
 pub use optimum::{compare_policy, compare_q, Comparison, OptimumOptions};
