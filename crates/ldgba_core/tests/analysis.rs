@@ -2,7 +2,8 @@
 //! own invariants, and the paper's case 1.
 
 use ldgba_core::analysis::{
-    evaluate, feasibility, mec_decomposition, policy_value, product_start, ExplicitModel, ModelKind,
+    evaluate, feasibility, guidance, mec_decomposition, policy_value, product_start, ExplicitModel,
+    ModelKind,
 };
 use ldgba_core::automaton::sccs;
 use ldgba_core::learn::Policy;
@@ -323,10 +324,7 @@ fn random_mdp() -> impl Strategy<Value = Mdp> {
                             .collect()
                     })
                     .collect();
-                let labels = labels
-                    .into_iter()
-                    .map(|l| norm(l.into_iter().map(|(k, w)| (k, w)).collect()))
-                    .collect();
+                let labels = labels.into_iter().map(norm).collect();
                 mdp(&["a", "b"], rows, labels)
             })
     })
@@ -465,4 +463,52 @@ proptest! {
             }
         }
     }
+}
+
+fn case_1() -> (Mdp, Automaton) {
+    let map = ". . . . B3\n. O . . .\n. . S . .\n. . . o .\nB1 . . . B2";
+    let legend: Vec<(String, Vec<(String, f64)>)> = vec![
+        ("B1".into(), vec![("b1".into(), 1.0)]),
+        ("B2".into(), vec![("b2".into(), 1.0)]),
+        ("B3".into(), vec![("b3".into(), 1.0)]),
+        ("S".into(), vec![("sply".into(), 0.8)]),
+        ("O".into(), vec![("obs".into(), 1.0)]),
+        ("o".into(), vec![("obs".into(), 0.1)]),
+    ];
+    let grid = GridMap::parse(map, &legend).unwrap();
+    (
+        unicycle(&grid, (0, 0, 0)).unwrap(),
+        aut("GF b1 & GF b2 & GF b3 & G !obs"),
+    )
+}
+
+#[test]
+fn theorem_1_guidance_with_and_without_violations() {
+    let (m, a) = case_1();
+    let p = product(&m, &a, ProductMode::Relaxed, RewardConfig::paper(8.0));
+    let f = feasibility(&m, &a).unwrap();
+    let pol = f.scheduler.to_policy(p.clone()).unwrap();
+    let g = guidance(&p, Some(&pol)).unwrap();
+    println!("{}", g.explain());
+    // Worst case: astronomically large ratio (p_min^N), so the paper's r_acc/β fails it.
+    assert!(g.worst_case.ratio_log10() > 100.0);
+    assert!(!g.worst_case.satisfied(g.ratio(), g.gamma));
+    // A violation-free witness needs nothing.
+    let w = g.witness.as_ref().unwrap();
+    assert_eq!((w.recurrent_cost, w.transient_cost), (0, 0));
+    assert!(w.bounds.satisfied(g.ratio(), g.gamma));
+    assert_eq!(w.bounds.binding, ldgba_core::analysis::Binding::None);
+    // A faking witness on the corridor: the bounds bind on the recurrent class.
+    let c = corridor(4);
+    let a2 = aut("GF b1 & GF b2");
+    let p2 = product(&c, &a2, ProductMode::Relaxed, RewardConfig::paper(1.0));
+    let fake = policy_by(&p2, |_| (2, Some(a2.all_sets())));
+    let g2 = guidance(&p2, Some(&fake)).unwrap();
+    println!("{}", g2.explain());
+    let w2 = g2.witness.unwrap();
+    assert_eq!((w2.recurrent_states, w2.recurrent_cost), (1, 1));
+    // One state, earning every step: (15) and (18) both need r_acc/β ≥ 1.
+    assert!(w2.bounds.ratio_log10().abs() < 1e-12);
+    assert!(w2.bounds.satisfied(10.0, 0.999));
+    assert!(!w2.bounds.satisfied(0.5, 0.999));
 }

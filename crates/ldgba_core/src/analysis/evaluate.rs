@@ -74,17 +74,19 @@ pub struct Evaluation {
 }
 
 /// The induced chain with per-state move data.
-struct Induced {
-    ids: Vec<u32>,
-    chain: Chain,
-    cost: Vec<u32>,
-    marks: Vec<u64>,
-    reward: Vec<f64>,
-    discount: Vec<f64>,
-    mu: Vec<f64>,
+pub(crate) struct Induced {
+    pub ids: Vec<u32>,
+    pub chain: Chain,
+    pub cost: Vec<u32>,
+    pub marks: Vec<u64>,
+    pub earned: Vec<bool>,
+    pub reward: Vec<f64>,
+    pub discount: Vec<f64>,
+    pub mu: Vec<f64>,
 }
 
-fn induce(policy: &Policy, max_states: usize) -> Result<Induced, AnalysisError> {
+/// The Markov chain a policy induces on the part of its product reachable from the start.
+pub(crate) fn induce(policy: &Policy, max_states: usize) -> Result<Induced, AnalysisError> {
     let p = &*policy.product;
     if policy.actions.len() != p.num_states() as usize {
         return Err(AnalysisError::Mismatch(format!(
@@ -101,6 +103,7 @@ fn induce(policy: &Policy, max_states: usize) -> Result<Induced, AnalysisError> 
         },
         cost: Vec::new(),
         marks: Vec::new(),
+        earned: Vec::new(),
         reward: Vec::new(),
         discount: Vec::new(),
         mu: Vec::new(),
@@ -129,13 +132,14 @@ fn induce(policy: &Policy, max_states: usize) -> Result<Induced, AnalysisError> 
         head += 1;
         let u = policy.actions[x as usize];
         let (_, len) = p.row(x);
-        let (mut cost, mut marks, mut reward, mut discount) = (0, 0, 0.0, 1.0);
+        let (mut cost, mut marks, mut earned, mut reward, mut discount) = (0, 0, false, 0.0, 1.0);
         if (u as usize) < len && p.allowed(x, u) {
             if let ActionKind::Move { edge, .. } = p.action_kind(x, u) {
                 marks = p.automaton.states[p.decode(x).q as usize].edges[edge as usize].marks;
             }
             for (pr, st) in p.outcomes(x, u) {
                 cost = st.cost;
+                earned = st.earned;
                 reward = st.reward;
                 discount = st.discount;
                 if pr > 0.0 {
@@ -147,6 +151,7 @@ fn induce(policy: &Policy, max_states: usize) -> Result<Induced, AnalysisError> 
         }
         g.cost.push(cost);
         g.marks.push(marks);
+        g.earned.push(earned);
         g.reward.push(reward);
         g.discount.push(discount);
         g.chain.start.push(g.chain.target.len() as u32);

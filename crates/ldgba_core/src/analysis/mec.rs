@@ -126,8 +126,11 @@ pub(crate) mod tests {
     use crate::analysis::explicit::ModelKind;
     use crate::product::ProductMode;
 
-    /// A small explicit model from `(state, [(marks, [(target, prob)])])` rows.
-    pub(crate) fn model(rows: &[Vec<(u64, Vec<(u32, f64)>)>], all_sets: u64) -> ExplicitModel {
+    /// One choice of a hand-made model: its marks and successors `(target, prob)`.
+    pub(crate) type Row = (u64, Vec<(u32, f64)>);
+
+    /// A small explicit model from per-state choice lists.
+    pub(crate) fn model(rows: &[Vec<Row>], all_sets: u64) -> ExplicitModel {
         let mut m = ExplicitModel {
             kind: ModelKind::Product(ProductMode::Relaxed),
             ids: (0..rows.len() as u32).collect(),

@@ -8,6 +8,7 @@ mod evaluate;
 mod explicit;
 mod export;
 mod feasibility;
+mod guidance;
 mod mec;
 mod optimum;
 mod reach;
@@ -20,6 +21,7 @@ pub use explicit::{
 };
 pub use export::{mdp_to_drn, mdp_to_prism, product_to_drn, product_to_prism, Export};
 pub use feasibility::{feasibility, feasibility_with, Feasibility, FeasibilityOptions, Scheduler};
+pub use guidance::{guidance, Binding, Bounds, Guidance, Witness};
 pub use mec::{accepting_mecs, mec_decomposition, Mec};
 pub use optimum::{compare_policy, compare_q, Comparison, OptimumOptions};
 pub use reach::{can_reach, max_reachability, prob1_states, Reachability, DEFAULT_EPSILON};
