@@ -408,7 +408,15 @@ proptest! {
                 let ok: Vec<u32> = (0..len as u32).filter(|&u| p.allowed(x, u)).collect();
                 if ok.is_empty() { 0 } else { ok[(state >> 33) as usize % ok.len()] }
             }).collect();
-            let e = evaluate(&Policy { product: p, actions }).unwrap();
+            let pol = Policy { product: p.clone(), actions };
+            let e = evaluate(&pol).unwrap();
+            // The training return agrees with the value-iteration code's policy evaluation.
+            let start = product_start(&p);
+            let ids: Vec<u32> = start.iter().map(|s| s.0).collect();
+            let v = policy_value(&p, &pol.actions, &ids, 1e-13, 10_000_000);
+            let v0: f64 = start.iter().map(|&(x, w)| w * v[x as usize]).sum();
+            prop_assert!((e.value - v0).abs() < 1e-8, "value {} vs {}", e.value, v0);
+            prop_assert!(e.discounted_violation >= 0.0 && e.violation_rate >= 0.0);
             for v in [e.p_accept, e.p_exact] {
                 prop_assert!((-1e-12..=1.0 + 1e-12).contains(&v));
             }

@@ -25,7 +25,7 @@ impl Default for EvalOptions {
     fn default() -> Self {
         EvalOptions {
             max_states: DEFAULT_MAX_STATES,
-            tolerance: 1e-12,
+            tolerance: 1e-14,
             max_sweeps: 2_000_000,
         }
     }

@@ -98,6 +98,10 @@ const PRISM_KEYWORDS: &[&str] = &[
     "log",
 ];
 
+/// Names an MDP action may not take: the PRISM variables (an action label may not share a
+/// variable's name) and the actions the exporters add.
+const ACTION_RESERVED: &[&str] = &["s", "l", "x", "start", "deadlock"];
+
 /// Append formatted text; writing into a `String` cannot fail.
 macro_rules! out {
     ($s:expr, $($arg:tt)*) => {{
@@ -216,7 +220,7 @@ fn flatten_mdp(mdp: &Mdp) -> Result<(Flat, Export), AnalysisError> {
         .map_err(|e| AnalysisError::Mdp(e.to_string()))?;
     let space = LabelSpace::new(&mdp);
     let ap_names = identifiers(&mdp.aps, "ap_", &["init", "deadlock"]);
-    let act_names = identifiers(&mdp.action_names, "a_", &[]);
+    let act_names = identifiers(&mdp.action_names, "a_", ACTION_RESERVED);
     let s0 = mdp.initial as usize;
     let pseudo = space.dist[s0].len() > 1;
     let max_label = space.dist.iter().map(|d| d.len()).max().unwrap_or(1) as u32;
@@ -324,7 +328,7 @@ pub fn product_to_prism(p: &Product, m: &ExplicitModel) -> Export {
 
 fn flatten_product(p: &Product, m: &ExplicitModel) -> (Flat, Export) {
     let ap_names = identifiers(&p.mdp.aps, "ap_", &["init", "deadlock"]);
-    let act_names = identifiers(&p.action_names, "a_", &[]);
+    let act_names = identifiers(&p.action_names, "a_", ACTION_RESERVED);
     let n = m.num_states() as u32;
     let pseudo = m.initial.len() != 1;
     let what = match m.kind {

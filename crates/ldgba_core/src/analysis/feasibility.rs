@@ -1,10 +1,12 @@
 //! Feasibility of a task: max Pr(φ) over all schedulers of the MDP, through the LDGBA
 //! product (SPEC §8), and an optimal scheduler.
 //!
-//! An LDGBA is good for MDPs (the scheduler resolves the ε-jumps knowing the past), so the
-//! maximal probability of φ equals the maximal probability that a run of MDP × LDGBA sees
-//! every acceptance set infinitely often, which is the maximal probability of reaching an
-//! accepting maximal end component.
+//! A limit-deterministic automaton is good for MDPs (the scheduler resolves the ε-jumps
+//! knowing only the past and still loses nothing), so the maximal probability of φ equals
+//! the maximal probability that a run of MDP × LDGBA sees every acceptance set infinitely
+//! often, which is the maximal probability of reaching an accepting maximal end component.
+//! For an automaton that is not limit-deterministic (e.g. imported from HOA) the figure is
+//! only a lower bound: every accepting product run is an accepting run on its word.
 
 use super::error::AnalysisError;
 use super::explicit::{LdgbaProduct, DEFAULT_MAX_STATES};
