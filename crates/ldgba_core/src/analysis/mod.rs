@@ -7,6 +7,7 @@ mod error;
 mod evaluate;
 mod explicit;
 mod export;
+mod export_format;
 mod feasibility;
 mod guidance;
 mod mec;
