@@ -1,5 +1,29 @@
-//! Exact analysis on the known model: optimal values of the training objective.
+//! Exact analysis on the known model (SPEC §8): explicit products, maximal end components,
+//! maximal reachability, feasibility (max Pr φ), exact policy evaluation, optimal values of
+//! the training objective, Storm/PRISM export and Theorem 1 parameter guidance.
 
+mod chain;
+mod error;
+mod evaluate;
+mod explicit;
+mod export;
+mod export_format;
+mod feasibility;
+mod guidance;
+mod mec;
+mod optimum;
+mod reach;
 mod value_iteration;
 
+pub use error::AnalysisError;
+pub use evaluate::{evaluate, evaluate_with, Bscc, EvalOptions, Evaluation};
+pub use explicit::{
+    explicit_product, product_start, ExplicitModel, LdgbaProduct, ModelKind, DEFAULT_MAX_STATES,
+};
+pub use export::{mdp_to_drn, mdp_to_prism, product_to_drn, product_to_prism, Export};
+pub use feasibility::{feasibility, feasibility_with, Feasibility, FeasibilityOptions, Scheduler};
+pub use guidance::{guidance, Binding, Bounds, Guidance, Witness};
+pub use mec::{accepting_mecs, mec_decomposition, Mec};
+pub use optimum::{compare_policy, compare_q, Comparison, OptimumOptions};
+pub use reach::{can_reach, max_reachability, prob1_states, Reachability, DEFAULT_EPSILON};
 pub use value_iteration::{policy_value, reachable, start_states, value_iteration, Optimum};

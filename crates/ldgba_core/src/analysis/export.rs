@@ -1,0 +1,358 @@
+//! Export to Storm's explicit DRN format and to the PRISM language (SPEC §8), so that
+//! max Pr(φ) and the products can be cross-checked with Storm.
+//!
+//! Our labels are probabilistic and resampled at every visit, which neither format has. So
+//! the exported state space is the (state, label) pairs: entering s' draws its label l' as
+//! part of the transition, and the AP labels of (s', l') are those of l'. Storm then reads
+//! the label of the current state exactly as our product does. When the start state has
+//! several labels, an extra start state draws the first label; a formula must then be
+//! checked as `X φ` from it ([`Export::pseudo_start`] says so).
+//!
+//! Label and action names are made identifiers (Storm's property parser takes nothing
+//! else); [`Export::labels`] maps each AP to its exported name.
+
+use super::error::AnalysisError;
+use super::explicit::{ExplicitModel, ModelKind};
+use super::export_format::{
+    absent_labels, identifiers, reachable_first, write_drn, write_prism, Flat, FlatChoice,
+    ACTION_RESERVED,
+};
+use crate::mdp::Mdp;
+use crate::product::{ActionKind, Product};
+
+/// An exported model.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Export {
+    /// The file contents.
+    pub text: String,
+    /// Whether an extra start state was added (check `X φ` instead of `φ`).
+    pub pseudo_start: bool,
+    /// `(AP, exported label name)` for every AP.
+    pub labels: Vec<(String, String)>,
+    /// What each exported state (in DRN order) stands for: the (state, label) index `sl`
+    /// of the product's numbering for an MDP export, the explicit state for a product
+    /// export; `None` for the extra start state.
+    pub origin: Vec<Option<u32>>,
+    /// Exported label names no exported state carries. The DRN format has no label
+    /// declarations, so Storm does not know these: a property must say `false` for them.
+    /// (The PRISM export declares them as `false`.)
+    pub absent: Vec<String>,
+}
+
+/// The (state, label) space of an MDP: index of each pair, and each pair's label bitmask.
+struct LabelSpace {
+    first: Vec<u32>,
+    dist: Vec<Vec<(u64, f64)>>,
+}
+
+impl LabelSpace {
+    fn new(mdp: &Mdp) -> LabelSpace {
+        let mut first = vec![0u32];
+        let dist: Vec<Vec<(u64, f64)>> = mdp
+            .labels
+            .iter()
+            .map(|d| {
+                if d.is_empty() {
+                    vec![(0, 1.0)]
+                } else {
+                    d.clone()
+                }
+            })
+            .collect();
+        for d in &dist {
+            first.push(first.last().copied().unwrap_or(0) + d.len() as u32);
+        }
+        LabelSpace { first, dist }
+    }
+
+    fn len(&self) -> u32 {
+        self.first.last().copied().unwrap_or(0)
+    }
+}
+
+/// The MDP with labels folded into the state, in DRN.
+pub fn mdp_to_drn(mdp: &Mdp) -> Result<Export, AnalysisError> {
+    let (flat, ex) = flatten_mdp(mdp)?;
+    Ok(Export {
+        text: write_drn(&flat),
+        ..ex
+    })
+}
+
+/// The MDP with labels folded into the state, in the PRISM language.
+pub fn mdp_to_prism(mdp: &Mdp) -> Result<Export, AnalysisError> {
+    let (flat, ex) = flatten_mdp(mdp)?;
+    Ok(Export {
+        text: write_prism(&flat),
+        ..ex
+    })
+}
+
+fn flatten_mdp(mdp: &Mdp) -> Result<(Flat, Export), AnalysisError> {
+    let mdp = mdp
+        .clone()
+        .normalized()
+        .map_err(|e| AnalysisError::Mdp(e.to_string()))?;
+    let space = LabelSpace::new(&mdp);
+    let ap_names = identifiers(&mdp.aps, "ap_", &["init", "deadlock"]);
+    let act_names = identifiers(&mdp.action_names, "a_", ACTION_RESERVED);
+    let s0 = mdp.initial as usize;
+    let pseudo = space.dist[s0].len() > 1;
+    let max_label = space.dist.iter().map(|d| d.len()).max().unwrap_or(1) as u32;
+    let mut flat = Flat {
+        states: Vec::new(),
+        initial: if pseudo { space.len() } else { space.first[s0] },
+        reward_names: Vec::new(),
+        vars: vec![
+            ("s".into(), mdp.num_states() as u32 - u32::from(!pseudo)),
+            ("l".into(), max_label - 1),
+        ],
+        values: Vec::new(),
+        origin: Vec::new(),
+        all_labels: ap_names.clone(),
+        comment: format!(
+            "labeled MDP: a state is (MDP state s, index l of its current label); {}",
+            if pseudo {
+                "the last state draws the start state's label: check X phi from it"
+            } else {
+                "the start state has a single label"
+            }
+        ),
+    };
+    // Entering s' draws its label: one successor per (s', l').
+    let draw = |succ: &mut Vec<(u32, f64)>, s2: usize, p: f64| {
+        for (j, &(_, pl)) in space.dist[s2].iter().enumerate() {
+            if p * pl > 0.0 {
+                succ.push((space.first[s2] + j as u32, p * pl));
+            }
+        }
+    };
+    for s in 0..mdp.num_states() {
+        for (l, &(bits, _)) in space.dist[s].iter().enumerate() {
+            let labels = (0..mdp.aps.len())
+                .filter(|&i| bits >> i & 1 == 1)
+                .map(|i| ap_names[i].clone())
+                .collect();
+            let choices = mdp.choices[s]
+                .iter()
+                .map(|c| {
+                    let mut succ = Vec::new();
+                    for t in &c.transitions {
+                        draw(&mut succ, t.next as usize, t.prob);
+                    }
+                    FlatChoice {
+                        name: act_names[c.action as usize].clone(),
+                        rewards: vec![],
+                        succ,
+                    }
+                })
+                .collect();
+            flat.states.push((labels, choices));
+            flat.values.push(vec![s as u32, l as u32]);
+            flat.origin.push(Some(space.first[s] + l as u32));
+        }
+    }
+    if pseudo {
+        let mut succ = Vec::new();
+        draw(&mut succ, s0, 1.0);
+        flat.states.push((
+            vec![],
+            vec![FlatChoice {
+                name: "start".into(),
+                rewards: vec![],
+                succ,
+            }],
+        ));
+        flat.values.push(vec![mdp.num_states() as u32, 0]);
+        flat.origin.push(None);
+    }
+    let flat = reachable_first(flat);
+    let labels = mdp.aps.iter().cloned().zip(ap_names).collect();
+    let origin = flat.origin.clone();
+    let absent = absent_labels(&flat);
+    Ok((
+        flat,
+        Export {
+            text: String::new(),
+            pseudo_start: pseudo,
+            labels,
+            origin,
+            absent,
+        },
+    ))
+}
+
+/// An enumerated product (engine or LDGBA product) in DRN, with the training reward and
+/// the violation cost as action reward models `reward` and `cost`.
+pub fn product_to_drn(p: &Product, m: &ExplicitModel) -> Export {
+    let (flat, ex) = flatten_product(p, m);
+    Export {
+        text: write_drn(&flat),
+        ..ex
+    }
+}
+
+/// An enumerated product in the PRISM language (one variable `x`, the explicit state).
+pub fn product_to_prism(p: &Product, m: &ExplicitModel) -> Export {
+    let (flat, ex) = flatten_product(p, m);
+    Export {
+        text: write_prism(&flat),
+        ..ex
+    }
+}
+
+fn flatten_product(p: &Product, m: &ExplicitModel) -> (Flat, Export) {
+    let ap_names = identifiers(&p.mdp.aps, "ap_", &["init", "deadlock"]);
+    let act_names = identifiers(&p.action_names, "a_", ACTION_RESERVED);
+    let n = m.num_states() as u32;
+    let pseudo = m.initial.len() != 1;
+    let what = match m.kind {
+        ModelKind::Product(mode) => format!("{mode:?} product, with frontier"),
+        ModelKind::Ldgba => "MDP x LDGBA product, no frontier".into(),
+    };
+    let mut flat = Flat {
+        states: Vec::new(),
+        initial: if pseudo { n } else { m.initial[0].0 },
+        reward_names: vec!["reward".into(), "cost".into()],
+        vars: vec![("x".into(), n - u32::from(!pseudo))],
+        values: Vec::new(),
+        origin: Vec::new(),
+        all_labels: ap_names.clone(),
+        comment: format!(
+            "{what}; {n} states; variable x is the explicit state of ldgba_core::analysis{}",
+            if pseudo {
+                "; the last state draws the start label: check X phi from it"
+            } else {
+                ""
+            }
+        ),
+    };
+    for x in 0..n {
+        let id = m.ids[x as usize];
+        let parts = p.decode(id);
+        let mut labels: Vec<String> = p
+            .label_names(parts.s, parts.label)
+            .iter()
+            .filter_map(|a| p.mdp.ap_index(a).map(|i| ap_names[i].clone()))
+            .collect();
+        let mut choices: Vec<FlatChoice> = m
+            .choices(x)
+            .map(|c| {
+                let name = match p.action_kind(id, m.action[c]) {
+                    ActionKind::Move { action, edge } => format!(
+                        "{}_e{edge}",
+                        act_names[p.global_action(parts.s, action) as usize]
+                    ),
+                    ActionKind::Epsilon { target } => format!("eps_q{target}"),
+                };
+                FlatChoice {
+                    name,
+                    rewards: vec![m.reward[c], m.cost[c] as f64],
+                    succ: m.successors(c).collect(),
+                }
+            })
+            .collect();
+        if choices.is_empty() {
+            // Both tools want a choice everywhere: a rejecting sink loops on itself.
+            labels.push("deadlock".into());
+            choices.push(FlatChoice {
+                name: "deadlock".into(),
+                rewards: vec![0.0, 0.0],
+                succ: vec![(x, 1.0)],
+            });
+        }
+        flat.states.push((labels, choices));
+        flat.values.push(vec![x]);
+        flat.origin.push(Some(x));
+    }
+    if pseudo {
+        flat.states.push((
+            vec![],
+            vec![FlatChoice {
+                name: "start".into(),
+                rewards: vec![0.0, 0.0],
+                succ: m.initial.clone(),
+            }],
+        ));
+        flat.values.push(vec![n]);
+        flat.origin.push(None);
+    }
+    let flat = reachable_first(flat);
+    let labels = p.mdp.aps.iter().cloned().zip(ap_names).collect();
+    let origin = flat.origin.clone();
+    let absent = absent_labels(&flat);
+    (
+        flat,
+        Export {
+            text: String::new(),
+            pseudo_start: pseudo,
+            labels,
+            origin,
+            absent,
+        },
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mdp::{Choice, Transition};
+
+    fn mdp() -> Mdp {
+        Mdp {
+            aps: vec!["b1".into(), "door open".into()],
+            state_names: vec!["s0".into(), "s1".into()],
+            action_names: vec!["go".into(), "max".into()],
+            choices: vec![
+                vec![Choice {
+                    action: 0,
+                    transitions: vec![
+                        Transition { next: 1, prob: 0.5 },
+                        Transition { next: 0, prob: 0.5 },
+                    ],
+                }],
+                vec![Choice {
+                    action: 1,
+                    transitions: vec![Transition { next: 0, prob: 1.0 }],
+                }],
+            ],
+            labels: vec![vec![(0, 1.0)], vec![(1, 0.25), (3, 0.75)]],
+            initial: 0,
+        }
+    }
+
+    #[test]
+    fn drn_folds_labels_into_states() {
+        let e = mdp_to_drn(&mdp()).unwrap();
+        assert!(!e.pseudo_start);
+        assert_eq!(e.labels[1], ("door open".into(), "door_open".into()));
+        let t = &e.text;
+        assert!(t.contains("@nr_states\n3\n"), "{t}");
+        assert!(
+            t.contains("state 0 init\n\taction go\n\t\t0 : 0.5\n\t\t1 : 0.125\n\t\t2 : 0.375\n")
+        );
+        assert!(t.contains("state 2 b1 door_open\n\taction a_max\n\t\t0 : 1"));
+    }
+
+    #[test]
+    fn prism_guards_on_the_state_and_draws_the_label() {
+        let mut m = mdp();
+        m.initial = 1;
+        let e = mdp_to_prism(&m).unwrap();
+        assert!(e.pseudo_start);
+        let t = &e.text;
+        assert!(t.contains("s : [0..2] init 2;"), "{t}");
+        let go = t.lines().find(|l| l.contains("[go] s=0 -> ")).unwrap();
+        for term in [
+            "0.5:(s'=0)&(l'=0)",
+            "0.125:(s'=1)&(l'=0)",
+            "0.375:(s'=1)&(l'=1)",
+        ] {
+            assert!(go.contains(term), "{go}");
+        }
+        // The extra start state comes first, so Storm's DRN numbering starts there.
+        assert_eq!(e.origin[0], None);
+        assert!(t.contains("[start] s=2 -> 0.25:(s'=1)&(l'=0) + 0.75:(s'=1)&(l'=1);"));
+        assert!(t.contains("label \"door_open\" = (s=1 & l=1);"));
+    }
+}
