@@ -30,6 +30,7 @@ from ldgba_rl import (
         ldgba_rl.TrainError,
         ldgba_rl.PolicyFileError,
         ldgba_rl.ScenarioError,
+        ldgba_rl.AnalysisError,
     ],
 )
 def test_every_error_derives_from_ldgba_error(cls: type[Exception]) -> None:
@@ -71,6 +72,16 @@ def test_public_names() -> None:
         "train_many",
         "rollout_summary",
         "__version__",
+        "AnalysisError",
+        "Feasibility",
+        "Evaluation",
+        "Guidance",
+        "feasibility",
+        "evaluate",
+        "compare_optimum",
+        "guidance",
+        "export_mdp",
+        "export_product",
     }
     assert set(ldgba_rl.__all__) == expected
     assert all(hasattr(ldgba_rl, name) for name in expected)

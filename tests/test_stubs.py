@@ -40,7 +40,19 @@ def test_stubs_list_exactly_the_module_names() -> None:
 
 
 @pytest.mark.parametrize(
-    "cls", ["Formula", "Automaton", "MDP", "RelaxedProduct", "Trainer", "TrainerGroup", "Policy"]
+    "cls",
+    [
+        "Formula",
+        "Automaton",
+        "MDP",
+        "RelaxedProduct",
+        "Trainer",
+        "TrainerGroup",
+        "Policy",
+        "Feasibility",
+        "Evaluation",
+        "Guidance",
+    ],
 )
 def test_stub_members_exist_at_runtime(cls: str) -> None:
     node = _stub_top_level()[cls]

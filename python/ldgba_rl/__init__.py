@@ -6,8 +6,12 @@ The work is done by the Rust extension ``ldgba_rl._ldgba``; this package is its 
 
 from ldgba_rl._ldgba import (
     MDP,
+    AnalysisError,
     Automaton,
+    Evaluation,
+    Feasibility,
     Formula,
+    Guidance,
     HoaError,
     LdgbaError,
     MdpError,
@@ -23,6 +27,12 @@ from ldgba_rl._ldgba import (
     TranslateError,
     UnknownApError,
     __version__,
+    compare_optimum,
+    evaluate,
+    export_mdp,
+    export_product,
+    feasibility,
+    guidance,
     parse_ltl,
 )
 from ldgba_rl.report import rollout_summary
@@ -31,8 +41,12 @@ from ldgba_rl.training import TrainingInterrupted, TrainResult, train, train_man
 
 __all__ = [
     "MDP",
+    "AnalysisError",
     "Automaton",
+    "Evaluation",
+    "Feasibility",
     "Formula",
+    "Guidance",
     "HoaError",
     "LdgbaError",
     "MdpError",
@@ -52,6 +66,12 @@ __all__ = [
     "TranslateError",
     "UnknownApError",
     "__version__",
+    "compare_optimum",
+    "evaluate",
+    "export_mdp",
+    "export_product",
+    "feasibility",
+    "guidance",
     "parse_ltl",
     "rollout_summary",
     "train",

@@ -59,6 +59,12 @@ class ProductError(LdgbaError):
 class TrainError(LdgbaError):
     """A hyper-parameter (reward, discount, schedule, episodes, horizon, threads) is invalid."""
 
+class AnalysisError(LdgbaError):
+    """An exact analysis cannot be carried out (state cap, or a policy that does not fit)."""
+
+    limit: int
+    """The state cap, when that was hit."""
+
 class PolicyFileError(LdgbaError):
     """A policy file cannot be written or read."""
 
@@ -377,3 +383,113 @@ class Policy:
         """AP names of a real label."""
     def step_labels(self, rollout: Mapping[str, Any]) -> list[list[str]]:
         """AP names of the real label at every step of a rollout."""
+
+@final
+class Feasibility:
+    """max Pr(φ) of an MDP and an automaton, with the scheduler that attains it."""
+
+    @property
+    def max_p_phi(self) -> float:
+        """max Pr(φ): the midpoint of ``lower`` and ``upper``."""
+    @property
+    def lower(self) -> float:
+        """Sound lower bound on max Pr(φ)."""
+    @property
+    def upper(self) -> float:
+        """Sound upper bound on max Pr(φ)."""
+    @property
+    def feasible(self) -> bool:
+        """Whether some policy satisfies φ with positive probability."""
+    @property
+    def converged(self) -> bool:
+        """Whether the interval iteration reached its precision."""
+    @property
+    def accepting_mecs(self) -> int:
+        """Number of accepting maximal end components."""
+    @property
+    def product_states(self) -> int:
+        """Reachable states of the MDP × automaton product."""
+    def policy(self, product: RelaxedProduct) -> Policy:
+        """The optimal scheduler as a policy on ``product`` (same MDP and automaton)."""
+    def to_dict(self) -> dict[str, Any]:
+        """The figures as a JSON-ready dict."""
+
+@final
+class Evaluation:
+    """Exact figures of a deterministic policy on its product."""
+
+    @property
+    def p_accept(self) -> float:
+        """Probability of reaching a bottom SCC that sees every acceptance set."""
+    @property
+    def p_exact(self) -> float:
+        """Probability of exact satisfaction (lower bound on Pr(φ))."""
+    @property
+    def discounted_violation(self) -> float:
+        """J_V, paper eq. (7)."""
+    @property
+    def violation_rate(self) -> float:
+        """Long-run average violation cost per step."""
+    @property
+    def value(self) -> float:
+        """Discounted training return from the start."""
+    @property
+    def states(self) -> int:
+        """States of the induced Markov chain."""
+    @property
+    def residual(self) -> float:
+        """Largest last-sweep change of the iterative solves."""
+    @property
+    def bsccs(self) -> list[dict[str, Any]]:
+        """The bottom SCCs of the induced chain."""
+    def to_dict(self) -> dict[str, Any]:
+        """The headline figures as a JSON-ready dict."""
+
+@final
+class Guidance:
+    """Theorem 1 parameter guidance for a product."""
+
+    @property
+    def ratio(self) -> float:
+        """The current r_acc/β as the theorem reads it."""
+    @property
+    def gamma(self) -> float:
+        """The discount γ."""
+    @property
+    def worst_case(self) -> dict[str, Any]:
+        """Worst-case bounds over all policies."""
+    @property
+    def witness(self) -> dict[str, Any] | None:
+        """Bounds of the witness policy, if one was given."""
+    def explain(self) -> str:
+        """A human-readable account of the bounds and which one binds."""
+
+def feasibility(
+    mdp: MDP, automaton: Automaton, *, epsilon: float = ..., max_states: int = ...
+) -> Feasibility:
+    """max Pr(φ) over all policies (maximal end components, interval iteration)."""
+
+def evaluate(
+    product: RelaxedProduct, policy: Policy, *, tolerance: float = 1e-14, max_states: int = ...
+) -> Evaluation:
+    """Exact evaluation of ``policy`` on ``product``."""
+
+def compare_optimum(
+    product: RelaxedProduct,
+    policy: Policy | None = None,
+    q: npt.NDArray[np.float64] | None = None,
+    *,
+    tolerance: float = 1e-10,
+) -> dict[str, Any]:
+    """A policy (or a Q-table's greedy policy) against the optimum of the training objective."""
+
+def guidance(product: RelaxedProduct, witness: Policy | None = None) -> Guidance:
+    """Theorem 1 bounds on r_acc/β and γ."""
+
+def export_mdp(mdp: MDP, format: Literal["drn", "prism"] = "drn") -> dict[str, Any]:
+    """The MDP with labels folded into the state, for Storm."""
+
+def export_product(
+    product: RelaxedProduct, format: Literal["drn", "prism"] = "drn", *, max_states: int = ...
+) -> dict[str, Any]:
+    """The reachable product with reward and cost models, for Storm."""

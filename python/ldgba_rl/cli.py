@@ -1,4 +1,4 @@
-"""The ``ldgba-rl`` command line: ``translate``, ``train`` and ``demo``.
+"""The ``ldgba-rl`` command line: ``translate``, ``train``, ``demo``, ``check`` and ``evaluate``.
 
 Every failure the user can cause (bad option, unreadable or malformed file, malformed formula,
 state cap, bad hyper-parameter, occupied run folder) ends with exit code 2 and one line
@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import NoReturn, TextIO
 
 from ldgba_rl import Automaton, LdgbaError, __version__
-from ldgba_rl import learn_cli
+from ldgba_rl import analysis_cli, learn_cli
 
 PROG = "ldgba-rl"
 EXIT_USAGE = 2
@@ -89,6 +89,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_translate(sub)
     learn_cli.add_train(sub, _positive_int)
     learn_cli.add_demo(sub, _positive_int)
+    analysis_cli.add_check(sub)
+    analysis_cli.add_evaluate(sub)
     return parser
 
 
@@ -151,7 +153,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     run: Callable[[argparse.Namespace, TextIO], int | None] = args.run
     try:
         code = run(args, sys.stdout)
-    except (CliError, LdgbaError, learn_cli.RunFolderError) as e:
+    except (CliError, LdgbaError, learn_cli.RunFolderError, analysis_cli.AnalysisCliError) as e:
         _fail(str(e))
     except OSError as e:
         where = f"{e.filename}: " if e.filename else ""

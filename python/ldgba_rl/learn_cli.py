@@ -56,6 +56,9 @@ def add_train(sub: Any, positive_int: Callable[[str], int]) -> None:
     p.add_argument("--out", metavar="DIR", help="run folder (default runs/<scenario>-<seed>)")
     p.add_argument("--force", action="store_true", help="write into a non-empty run folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--exact", choices=["auto", "always", "never"], default="auto",
+                   help="exact analysis of the learned policy for report.json (auto: products "
+                   f"up to {run.EXACT_AUTO_LIMIT} states)")
     p.set_defaults(run=_run_train)
 
 
@@ -111,7 +114,8 @@ def _run_train(args: argparse.Namespace, out: TextIO) -> int:
     scenario.product()
     run.prepare(folder, args.force)
     result, interrupted = _train(scenario, not args.no_progress)
-    rep = run.write(folder, scenario, result, say=lambda line: print(line, file=out))
+    rep = run.write(folder, scenario, result, say=lambda line: print(line, file=out),
+                    exact=args.exact)
     roll = rep["rollout"]
     print(
         f"{scenario.name}: {result.episodes} episodes, {result.steps} steps in "
@@ -120,12 +124,22 @@ def _run_train(args: argparse.Namespace, out: TextIO) -> int:
         f"violation cost {roll['violation_cost']}",
         file=out,
     )
+    if rep["exact"] is not None:
+        print(_exact_line(rep["exact"]), file=out)
     print(f"wrote {folder}", file=out)
     if interrupted:
         # config.toml keeps the configured total: the ε schedule depends on it.
         print(f"interrupted: the run folder holds the first {result.episodes} episodes", file=out)
         return EXIT_INTERRUPTED
     return 0
+
+
+def _exact_line(e: dict[str, Any]) -> str:
+    return (
+        f"exact: the greedy policy satisfies the task with probability {e['p_exact']:.6f} "
+        f"(max over all policies {e['max_p_phi']:.6f}), violation rate {e['violation_rate']:.4g}"
+        f" per step; value {e['value']:.6f} of optimum {e['optimal_value']:.6f}"
+    )
 
 
 def _run_demo(args: argparse.Namespace, out: TextIO) -> int:
@@ -141,6 +155,8 @@ def _run_demo(args: argparse.Namespace, out: TextIO) -> int:
     assert product is not None
     rollout = result.policy.rollout(run.ROLLOUT_STEPS, scenario.train_params["seed"])
     summary = run.report(scenario, result, rollout)["rollout"]
+    ex = run.exact_block(result, "always")
+    assert ex is not None
     per_1000 = 1000 * summary["accepting_rounds"] / max(1, summary["steps"])
     visits = ", ".join(f"{ap} {n}" for ap, n in summary["ap_visits"].items())
     lines = [
@@ -157,6 +173,10 @@ def _run_demo(args: argparse.Namespace, out: TextIO) -> int:
         "visits b1, b2 and b3)",
         f"    violations {summary['violation_cost']} (cost summed over the steps)",
         f"    AP visits  {visits}",
+        f"  exact analysis on the known model ({ex['seconds']:.1f} s):",
+        f"    Pr(task) of the greedy policy {ex['p_exact']:.6f} (best possible {ex['max_p_phi']:.6f})",
+        f"    violation rate {ex['violation_rate']:.4g} per step; training value "
+        f"{ex['value']:.6f} of optimum {ex['optimal_value']:.6f}",
     ]
     for line in lines:
         print(line, file=out)

@@ -15,12 +15,26 @@ from typing import Any
 
 import numpy as np
 
+from ldgba_rl import exact as exact_analysis
 from ldgba_rl.report import rollout_summary
 from ldgba_rl.scenario import Scenario
 from ldgba_rl.training import TrainResult
 
 ROLLOUT_STEPS = 10_000
 """Length of the greedy rollout that reports evaluate."""
+
+EXACT_AUTO_LIMIT = 50_000
+"""Largest product (states) whose exact analysis a run does unless told otherwise: beyond it,
+value iteration of the optimum takes minutes (``ldgba-rl evaluate`` does it later)."""
+
+
+def exact_block(result: TrainResult, when: str) -> dict[str, Any] | None:
+    """The ``exact`` block of ``report.json``; `when` is "auto", "always" or "never"."""
+    product = result.product
+    assert product is not None
+    if when == "never" or (when == "auto" and product.num_states > EXACT_AUTO_LIMIT):
+        return None
+    return exact_analysis.exact(result.policy)
 
 
 class RunFolderError(Exception):
@@ -43,8 +57,13 @@ def _write_text(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def report(scenario: Scenario, result: TrainResult, rollout: dict[str, np.ndarray]) -> dict[str, Any]:
-    """The contents of ``report.json``."""
+def report(
+    scenario: Scenario,
+    result: TrainResult,
+    rollout: dict[str, np.ndarray],
+    exact: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """The contents of ``report.json`` (``exact`` is None when the analysis was skipped)."""
     product = result.product
     assert product is not None
     aut = product.automaton
@@ -63,6 +82,7 @@ def report(scenario: Scenario, result: TrainResult, rollout: dict[str, np.ndarra
         "product": {"states": product.num_states, "pairs": product.num_pairs},
         "config": result.config,
         "rollout": rollout_summary(result.policy, rollout),
+        "exact": exact,
     }
 
 
@@ -71,13 +91,15 @@ def write(
     scenario: Scenario,
     result: TrainResult,
     say: Callable[[str], None] = print,
+    exact: str = "auto",
 ) -> dict[str, Any]:
-    """Write a run folder (which must exist); returns the report."""
+    """Write a run folder (which must exist); returns the report. `exact` says when to
+    analyse the policy exactly ("auto": products up to ``EXACT_AUTO_LIMIT`` states)."""
     _write_text(folder / "config.toml", scenario.to_toml())
     result.policy.save(folder / "policy.json")
     np.savez(folder / "stats.npz", **result.stats)
     rollout = result.policy.rollout(ROLLOUT_STEPS, result.config["seed"])
-    rep = report(scenario, result, rollout)
+    rep = report(scenario, result, rollout, exact_block(result, exact))
     _write_text(folder / "report.json", json.dumps(rep, indent=2) + "\n")
     for line in plots(folder, scenario.name, result, rollout):
         say(line)

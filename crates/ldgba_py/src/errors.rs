@@ -5,6 +5,7 @@ use std::any::Any;
 use std::convert::Infallible;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+use ldgba_core::analysis::AnalysisError as CoreAnalysisError;
 use ldgba_core::automaton::HoaError as CoreHoaError;
 use ldgba_core::learn::PolicyFileError as CorePolicyFileError;
 use ldgba_core::mdp::MdpError as CoreMdpError;
@@ -70,6 +71,12 @@ create_exception!(
 );
 create_exception!(
     ldgba_rl,
+    AnalysisError,
+    LdgbaError,
+    "An exact analysis cannot be carried out: the product exceeds the state cap, or a policy or Q-table does not fit it."
+);
+create_exception!(
+    ldgba_rl,
     PolicyFileError,
     LdgbaError,
     "A policy file cannot be written or read; `path` is the file."
@@ -92,6 +99,17 @@ pub enum CoreError {
     PolicyFile(CorePolicyFileError),
     /// Invalid training hyper-parameters, as the core's validation explains them.
     Train(String),
+    /// An exact analysis that cannot be carried out.
+    Analysis(CoreAnalysisError),
+}
+
+impl From<CoreAnalysisError> for CoreError {
+    fn from(e: CoreAnalysisError) -> Self {
+        match e {
+            CoreAnalysisError::Product(p) => CoreError::Product(p),
+            other => CoreError::Analysis(other),
+        }
+    }
 }
 
 impl From<CoreMdpError> for CoreError {
@@ -174,6 +192,15 @@ impl From<CoreError> for PyErr {
                 })
             }
             CoreError::Train(t) => TrainError::new_err(t),
+            CoreError::Analysis(CoreAnalysisError::Mdp(m)) => {
+                MdpError::new_err(format!("invalid MDP: {m}"))
+            }
+            CoreError::Analysis(a @ CoreAnalysisError::TooManyStates { limit }) => {
+                with_attrs(py, AnalysisError::new_err(a.to_string()), |v| {
+                    v.setattr("limit", limit)
+                })
+            }
+            CoreError::Analysis(a) => AnalysisError::new_err(a.to_string()),
         })
     }
 }

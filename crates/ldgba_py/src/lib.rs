@@ -3,6 +3,7 @@
 //! The extension module `ldgba_rl._ldgba` stays flat; `python/ldgba_rl` builds the public
 //! namespace on top of it.
 
+mod analysis;
 mod automaton;
 mod errors;
 mod formula;
@@ -29,6 +30,15 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<train::PyTrainer>()?;
     m.add_class::<train::PyTrainerGroup>()?;
     m.add_class::<policy::PyPolicy>()?;
+    m.add_class::<analysis::PyFeasibility>()?;
+    m.add_class::<analysis::PyEvaluation>()?;
+    m.add_class::<analysis::PyGuidance>()?;
+    m.add_function(wrap_pyfunction!(analysis::feasibility, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::compare_optimum, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::guidance, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::export_mdp, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::export_product, m)?)?;
     m.add("LdgbaError", py.get_type::<errors::LdgbaError>())?;
     m.add("ParseError", py.get_type::<errors::ParseError>())?;
     m.add("HoaError", py.get_type::<errors::HoaError>())?;
@@ -38,6 +48,7 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MdpError", py.get_type::<errors::MdpError>())?;
     m.add("ProductError", py.get_type::<errors::ProductError>())?;
     m.add("TrainError", py.get_type::<errors::TrainError>())?;
+    m.add("AnalysisError", py.get_type::<errors::AnalysisError>())?;
     m.add("PolicyFileError", py.get_type::<errors::PolicyFileError>())?;
     Ok(())
 }

@@ -73,6 +73,11 @@ pub struct Evaluation {
     pub residual: f64,
 }
 
+/// A summed probability in [0, 1]; `+ 0.0` turns the −0.0 of an empty float sum into 0.0.
+fn probability(x: f64) -> f64 {
+    (x + 0.0).clamp(0.0, 1.0)
+}
+
 /// The induced chain with per-state move data.
 pub(crate) struct Induced {
     pub ids: Vec<u32>,
@@ -231,12 +236,13 @@ pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, 
             }
         }
     }
-    let p_accept = bsccs
-        .iter()
-        .filter(|b| b.accepting)
-        .map(|b| b.probability)
-        .sum::<f64>()
-        .min(1.0);
+    let p_accept = probability(
+        bsccs
+            .iter()
+            .filter(|b| b.accepting)
+            .map(|b| b.probability)
+            .sum::<f64>(),
+    );
     let violation_rate = bsccs.iter().map(|b| b.probability * b.violation_rate).sum();
     // Exact satisfaction: reach a zero-cost accepting BSCC, every move on the way free.
     let fixed: Vec<Option<f64>> = (0..n)
@@ -264,7 +270,7 @@ pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, 
     let at_start = |v: &[f64]| -> f64 { (0..n).map(|x| g.mu[x] * v[x]).sum() };
     Ok(Evaluation {
         p_accept,
-        p_exact: at_start(&exact).min(1.0),
+        p_exact: probability(at_start(&exact)),
         discounted_violation: at_start(&jv),
         violation_rate,
         value: at_start(&val),

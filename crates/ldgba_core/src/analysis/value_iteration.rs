@@ -3,9 +3,6 @@
 
 use crate::product::{Product, ProductMode};
 
-/// One outcome of a state-action pair: (probability, next state, reward, discount).
-type Outcome = (f64, u32, f64, f64);
-
 /// Optimal state values and Q-values of the discounted objective.
 #[derive(Clone, Debug)]
 pub struct Optimum {
@@ -63,13 +60,54 @@ pub fn start_states(p: &Product, random_start: bool) -> Vec<u32> {
     out
 }
 
+/// Pairs of a product in compressed rows: Q(x, u) = `base` + Σ `weight` · V(`next`), where
+/// `base` = Σ p·r and `weight` = p·γ_move, so a sweep reads 12 bytes per outcome.
+#[derive(Default)]
+struct Sparse {
+    state: Vec<u32>,
+    q_index: Vec<usize>,
+    base: Vec<f64>,
+    start: Vec<usize>,
+    weight: Vec<f64>,
+    next: Vec<u32>,
+}
+
+impl Sparse {
+    fn push(&mut self, x: u32, qi: usize, outs: &[(f64, crate::product::Step)]) {
+        if self.start.is_empty() {
+            self.start.push(0);
+        }
+        self.state.push(x);
+        self.q_index.push(qi);
+        self.base
+            .push(outs.iter().map(|(pr, st)| pr * st.reward).sum());
+        for (pr, st) in outs {
+            self.weight.push(pr * st.discount);
+            self.next.push(st.next);
+        }
+        self.start.push(self.next.len());
+    }
+
+    fn len(&self) -> usize {
+        self.state.len()
+    }
+
+    fn q(&self, i: usize, values: &[f64]) -> f64 {
+        let (a, b) = (self.start[i], self.start[i + 1]);
+        let mut v = self.base[i];
+        for (w, nx) in self.weight[a..b].iter().zip(&self.next[a..b]) {
+            v += w * values[*nx as usize];
+        }
+        v
+    }
+}
+
 /// Gauss–Seidel value iteration until the largest change is below `tol` (or `max_sweeps`).
 pub fn value_iteration(p: &Product, starts: &[u32], tol: f64, max_sweeps: usize) -> Optimum {
     let n = p.num_states() as usize;
     let live = reachable(p, starts);
     let standard = p.mode == ProductMode::Standard;
-    // Sparse model of the reachable part: per pair, outcomes (prob, next, reward, discount).
-    let mut pairs: Vec<(u32, usize, Vec<Outcome>)> = Vec::new();
+    let mut model = Sparse::default();
     for x in 0..n as u32 {
         if !live[x as usize] {
             continue;
@@ -79,12 +117,7 @@ pub fn value_iteration(p: &Product, starts: &[u32], tol: f64, max_sweeps: usize)
             if standard && !p.allowed(x, u) {
                 continue;
             }
-            let outs = p
-                .outcomes(x, u)
-                .into_iter()
-                .map(|(pr, st)| (pr, st.next, st.reward, st.discount))
-                .collect();
-            pairs.push((x, off + u as usize, outs));
+            model.push(x, off + u as usize, &p.outcomes(x, u));
         }
     }
     let mut values = vec![0.0f64; n];
@@ -94,16 +127,12 @@ pub fn value_iteration(p: &Product, starts: &[u32], tol: f64, max_sweeps: usize)
     while sweeps < max_sweeps && residual > tol {
         residual = 0.0;
         let mut i = 0;
-        while i < pairs.len() {
-            let x = pairs[i].0;
+        while i < model.len() {
+            let x = model.state[i];
             let mut best = f64::NEG_INFINITY;
-            while i < pairs.len() && pairs[i].0 == x {
-                let (_, qi, ref outs) = pairs[i];
-                let v: f64 = outs
-                    .iter()
-                    .map(|&(pr, nx, r, g)| pr * (r + g * values[nx as usize]))
-                    .sum();
-                q[qi] = v;
+            while i < model.len() && model.state[i] == x {
+                let v = model.q(i, &values);
+                q[model.q_index[i]] = v;
                 best = best.max(v);
                 i += 1;
             }
@@ -135,37 +164,31 @@ pub fn policy_value(
     for &x in starts {
         live[x as usize] = true;
     }
-    let mut model: Vec<(u32, Vec<Outcome>)> = Vec::new();
+    // States without an allowed move keep value 0: they get no row.
+    let mut model = Sparse::default();
     while let Some(x) = stack.pop() {
         let (_, len) = p.row(x);
         let u = actions[x as usize];
         if len == 0 || !p.allowed(x, u) {
-            model.push((x, vec![]));
             continue;
         }
-        let outs: Vec<Outcome> = p
-            .outcomes(x, u)
-            .into_iter()
-            .map(|(pr, st)| (pr, st.next, st.reward, st.discount))
-            .collect();
-        for o in &outs {
-            if !live[o.1 as usize] {
-                live[o.1 as usize] = true;
-                stack.push(o.1);
+        let outs = p.outcomes(x, u);
+        for (_, st) in &outs {
+            if !live[st.next as usize] {
+                live[st.next as usize] = true;
+                stack.push(st.next);
             }
         }
-        model.push((x, outs));
+        model.push(x, 0, &outs);
     }
     let mut v = vec![0.0f64; n];
     for _ in 0..max_sweeps {
         let mut res = 0.0f64;
-        for (x, outs) in &model {
-            let nv: f64 = outs
-                .iter()
-                .map(|&(pr, nx, r, g)| pr * (r + g * v[nx as usize]))
-                .sum();
-            res = res.max((nv - v[*x as usize]).abs());
-            v[*x as usize] = nv;
+        for i in 0..model.len() {
+            let x = model.state[i] as usize;
+            let nv = model.q(i, &v);
+            res = res.max((nv - v[x]).abs());
+            v[x] = nv;
         }
         if res <= tol {
             break;

@@ -1,0 +1,86 @@
+"""The exact-analysis subcommands of ``ldgba-rl``: ``check`` and ``evaluate``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any, TextIO
+
+from ldgba_rl import exact, scenarios
+from ldgba_rl._ldgba import MDP, Automaton, Policy
+from ldgba_rl.scenario import Scenario
+
+__all__ = ["add_check", "add_evaluate"]
+
+
+class AnalysisCliError(Exception):
+    """A user-facing failure of ``check`` or ``evaluate`` (one line, exit code 2)."""
+
+
+def add_check(sub: Any) -> None:
+    """Register ``check``."""
+    p = sub.add_parser(
+        "check",
+        help="decide whether a task is feasible on an MDP (max Pr(phi))",
+        description="Compute max Pr(φ) over all policies on a known MDP (maximal end "
+        "components, then interval iteration) and print it as one JSON line.",
+    )
+    p.add_argument("model", metavar="MDP.json",
+                   help="an MDP JSON file, or a scenario (TOML file or shipped name)")
+    p.add_argument("formula", nargs="?", metavar="FORMULA",
+                   help="the LTL formula, or a .hoa file (default: the scenario's formula)")
+    p.set_defaults(run=_run_check)
+
+
+def add_evaluate(sub: Any) -> None:
+    """Register ``evaluate``."""
+    p = sub.add_parser(
+        "evaluate",
+        help="exact figures of a saved policy",
+        description="Evaluate a policy file (or a run folder's policy.json) exactly on its "
+        "known model and print the figures as one JSON line.",
+    )
+    p.add_argument("policy", metavar="POLICY", help="a policy file or a run folder")
+    p.set_defaults(run=_run_evaluate)
+
+
+def _read(path: Path, what: str) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise AnalysisCliError(f"cannot read {what} {str(path)!r}: {e.strerror or e}") from None
+    except UnicodeDecodeError as e:
+        raise AnalysisCliError(f"cannot read {what} {str(path)!r}: not UTF-8 ({e.reason})") from None
+
+
+def _model(name: str) -> tuple[MDP, str | None]:
+    """The MDP and, for a scenario, its formula."""
+    path = Path(name)
+    if path.suffix == ".toml" or (not path.exists() and name in scenarios.names()):
+        sc = Scenario.from_toml(path if path.exists() else scenarios.path(name))
+        return sc.mdp(), sc.formula
+    return MDP.from_json(_read(path, "MDP file")), None
+
+
+def _run_check(args: argparse.Namespace, out: TextIO) -> int:
+    mdp, default = _model(args.model)
+    formula = args.formula if args.formula is not None else default
+    if formula is None:
+        raise AnalysisCliError("check needs a FORMULA for an MDP file")
+    path = Path(formula)
+    if path.suffix == ".hoa" and path.exists():
+        aut = Automaton.from_hoa(_read(path, "HOA file"))
+    else:
+        aut = Automaton.from_ltl(formula)
+    print(json.dumps(exact.check(mdp, aut)), file=out)
+    return 0
+
+
+def _run_evaluate(args: argparse.Namespace, out: TextIO) -> int:
+    path = Path(args.policy)
+    if path.is_dir():
+        path = path / "policy.json"
+    policy = Policy.load(path)
+    print(json.dumps(exact.exact(policy)), file=out)
+    return 0
