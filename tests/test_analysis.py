@@ -211,3 +211,17 @@ def test_train_report_has_exact_block_and_evaluate_agrees(
                  "--no-progress", "--exact", "never"]) == 0
     report = json.loads((tmp_path / "r2" / "report.json").read_text(encoding="utf-8"))
     assert report["exact"] is None
+
+
+@pytest.mark.parametrize("reward", ["multi-discount", "paper"])
+def test_optimal_policy_has_no_gap(reward: str) -> None:
+    product = corridor_product(reward=reward)
+    policy = L.optimal_policy(product)
+    c = L.compare_optimum(product, policy=policy)
+    assert c["gap"] == pytest.approx(0.0, abs=1e-6)
+    assert c["fraction_optimal_actions"] == 1.0
+    # Nothing learned beats it.
+    trainer = L.Trainer(product, episodes=200, horizon=30, seed=5)
+    trainer.run(200)
+    learned = L.compare_optimum(product, q=trainer.q)
+    assert learned["greedy_value"] <= c["greedy_value"] + 1e-6

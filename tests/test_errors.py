@@ -80,6 +80,7 @@ def test_public_names() -> None:
         "evaluate",
         "compare_optimum",
         "guidance",
+        "optimal_policy",
         "export_mdp",
         "export_product",
     }

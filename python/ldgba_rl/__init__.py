@@ -33,6 +33,7 @@ from ldgba_rl._ldgba import (
     export_product,
     feasibility,
     guidance,
+    optimal_policy,
     parse_ltl,
 )
 from ldgba_rl.report import rollout_summary
@@ -72,6 +73,7 @@ __all__ = [
     "export_product",
     "feasibility",
     "guidance",
+    "optimal_policy",
     "parse_ltl",
     "rollout_summary",
     "train",

@@ -483,6 +483,9 @@ def compare_optimum(
 ) -> dict[str, Any]:
     """A policy (or a Q-table's greedy policy) against the optimum of the training objective."""
 
+def optimal_policy(product: RelaxedProduct, *, tolerance: float = 1e-10) -> Policy:
+    """An optimal policy of the product's training objective (value iteration)."""
+
 def guidance(product: RelaxedProduct, witness: Policy | None = None) -> Guidance:
     """Theorem 1 bounds on r_acc/β and γ."""
 

@@ -325,6 +325,23 @@ pub fn compare_optimum<'py>(
     Ok(d)
 }
 
+/// An optimal policy of the product's training objective (value iteration, then the first
+/// action within tolerance of the optimum in every state).
+#[pyfunction]
+#[pyo3(signature = (product, *, tolerance=1e-10))]
+pub fn optimal_policy(py: Python<'_>, product: &PyProduct, tolerance: f64) -> PyResult<PyPolicy> {
+    check_tolerance(tolerance)?;
+    let opts = OptimumOptions {
+        tolerance,
+        ..OptimumOptions::default()
+    };
+    let p = product.core();
+    let (policy, _) = core_call(py, "optimal_policy", move || {
+        analysis::optimal_policy(p, &opts)
+    })?;
+    Ok(PyPolicy::from_core(policy))
+}
+
 /// Theorem 1 parameter guidance for a product.
 #[pyclass(frozen, name = "Guidance", module = "ldgba_rl")]
 pub struct PyGuidance {

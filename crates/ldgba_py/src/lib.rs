@@ -37,6 +37,7 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::compare_optimum, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::guidance, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::optimal_policy, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::export_mdp, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::export_product, m)?)?;
     m.add("LdgbaError", py.get_type::<errors::LdgbaError>())?;

@@ -24,6 +24,6 @@ pub use export::{mdp_to_drn, mdp_to_prism, product_to_drn, product_to_prism, Exp
 pub use feasibility::{feasibility, feasibility_with, Feasibility, FeasibilityOptions, Scheduler};
 pub use guidance::{guidance, Binding, Bounds, Guidance, Witness};
 pub use mec::{accepting_mecs, mec_decomposition, Mec};
-pub use optimum::{compare_policy, compare_q, Comparison, OptimumOptions};
+pub use optimum::{compare_policy, compare_q, optimal_policy, Comparison, OptimumOptions};
 pub use reach::{can_reach, max_reachability, prob1_states, Reachability, DEFAULT_EPSILON};
 pub use value_iteration::{policy_value, reachable, start_states, value_iteration, Optimum};

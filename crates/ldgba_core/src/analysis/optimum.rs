@@ -98,6 +98,35 @@ pub fn compare_policy(policy: &Policy, opts: &OptimumOptions) -> Result<Comparis
     })
 }
 
+/// An optimal policy of the product's training objective: in every state the first allowed
+/// action whose Q* is within `action_tolerance` of V* (the policy `fraction_optimal_actions`
+/// is measured against), with the optimum it came from.
+pub fn optimal_policy(
+    product: &Arc<Product>,
+    opts: &OptimumOptions,
+) -> Result<(Policy, Optimum), AnalysisError> {
+    let p = &**product;
+    let starts: Vec<u32> = product_start(p).iter().map(|s| s.0).collect();
+    let opt = value_iteration(p, &starts, opts.tolerance, opts.max_sweeps);
+    let rel = opts.action_tolerance;
+    let actions = (0..p.num_states())
+        .map(|x| {
+            let (off, len) = p.row(x);
+            let v = opt.values[x as usize];
+            (0..len as u32)
+                .find(|&u| p.allowed(x, u) && opt.q[off + u as usize] >= v - rel * v.abs().max(1.0))
+                .unwrap_or(0)
+        })
+        .collect();
+    Ok((
+        Policy {
+            product: product.clone(),
+            actions,
+        },
+        opt,
+    ))
+}
+
 /// `(agreeing, total)` over the states reachable under one deterministic optimal policy
 /// (the first allowed action attaining V* within tolerance): a fixed optimal policy, so that
 /// states only a tie-breaking alternative would visit do not count.
