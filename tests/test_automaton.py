@@ -186,3 +186,26 @@ def test_state_index_out_of_range(phi1: Automaton, state: int) -> None:
         phi1.edges(state)
     with pytest.raises(IndexError):
         phi1.epsilon_targets(state)
+
+
+def test_baseline_automata_accept_the_same_words() -> None:
+    aut = Automaton.from_ltl("GF a & GF b & G !c")
+    ldba = aut.to_ldba()
+    dra = aut.to_dra()
+    assert ldba.num_acceptance_sets == 1 and ldba.is_limit_deterministic()
+    assert "acc-name: Rabin" in dra.to_hoa() and not dra.is_limit_deterministic()
+    words = [([], [{"a"}, {"b"}]), ([], [{"a"}]), ([{"c"}], [{"a", "b"}]), ([], [{"a", "b", "c"}])]
+    for prefix, loop in words:
+        expected = aut.accepts(prefix, loop)
+        assert ldba.accepts(prefix, loop) == expected
+        assert dra.accepts(prefix, loop) == expected
+    assert Automaton.from_hoa(dra.to_hoa()).accepts([], [{"a"}, {"b"}])
+
+
+def test_cli_translate_baselines(capsys: pytest.CaptureFixture[str]) -> None:
+    from ldgba_rl.cli import main
+
+    assert main(["translate", "GF a & GF b", "--automaton", "dra"]) == 0
+    assert "acc-name: Rabin" in capsys.readouterr().out
+    assert main(["translate", "GF a & GF b", "--automaton", "ldba"]) == 0
+    assert "acc-name: Buchi" in capsys.readouterr().out

@@ -134,6 +134,10 @@ class Automaton:
         """Whether the automaton is structurally limit-deterministic."""
     def deterministic_states(self) -> int:
         """Number of states of the deterministic part, 0 when there is none."""
+    def to_ldba(self) -> Automaton:
+        """The LDBA baseline: degeneralized to one Büchi set."""
+    def to_dra(self, max_states: int = 100000) -> Automaton:
+        """The DRA baseline: a deterministic Rabin automaton for the same language."""
     def to_hoa(self, epsilon: Literal["fold", "keep"] = "fold") -> str:
         """HOA v1 text."""
     def to_dot(self) -> str:

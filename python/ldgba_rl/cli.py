@@ -75,6 +75,12 @@ def _add_translate(sub: argparse._SubParsersAction[_Parser]) -> None:
         "--construction", choices=["auto", "symmetric", "asymmetric"], default="auto"
     )
     p.add_argument("--max-states", type=_positive_int, default=100_000, metavar="N")
+    p.add_argument(
+        "--automaton",
+        choices=["ldgba", "ldba", "dra"],
+        default="ldgba",
+        help="the LDGBA, its degeneralized LDBA, or a deterministic Rabin automaton (baselines)",
+    )
     p.set_defaults(run=_run_translate)
 
 
@@ -140,6 +146,10 @@ def _run_translate(args: argparse.Namespace, out: TextIO) -> None:
             aut = Automaton.from_ltl(
                 formula, construction=args.construction, max_states=args.max_states
             )
+            if args.automaton == "ldba":
+                aut = aut.to_ldba()
+            elif args.automaton == "dra":
+                aut = aut.to_dra(max_states=args.max_states)
         except LdgbaError as e:
             raise CliError(f"{where}{e}") from None
         out.write(_render(aut, args))

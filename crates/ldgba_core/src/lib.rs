@@ -3,6 +3,7 @@
 
 pub mod analysis;
 pub mod automaton;
+pub mod baselines;
 pub mod io;
 pub mod learn;
 pub mod ltl;

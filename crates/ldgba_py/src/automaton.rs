@@ -116,6 +116,23 @@ impl PyAutomaton {
         Ok(PyAutomaton { inner })
     }
 
+    /// The LDBA baseline: this LDGBA degeneralized to one Büchi set (counter construction).
+    fn to_ldba(&self, py: Python<'_>) -> PyResult<Self> {
+        let a = &self.inner;
+        let inner = core_call(py, "to_ldba", move || ldgba_core::baselines::ldba(a))?;
+        Ok(PyAutomaton { inner })
+    }
+
+    /// The DRA baseline: a deterministic Rabin automaton for the same language.
+    #[pyo3(signature = (max_states=ldgba_core::baselines::DEFAULT_MAX_DRA_STATES))]
+    fn to_dra(&self, py: Python<'_>, max_states: usize) -> PyResult<Self> {
+        let a = &self.inner;
+        let inner = core_call(py, "to_dra", move || {
+            ldgba_core::baselines::dra(a, max_states)
+        })?;
+        Ok(PyAutomaton { inner })
+    }
+
     /// AP names; AP i is bit i of a letter.
     #[getter]
     fn aps(&self) -> Vec<String> {

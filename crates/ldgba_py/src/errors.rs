@@ -7,6 +7,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use ldgba_core::analysis::AnalysisError as CoreAnalysisError;
 use ldgba_core::automaton::HoaError as CoreHoaError;
+use ldgba_core::baselines::BaselineError as CoreBaselineError;
 use ldgba_core::learn::PolicyFileError as CorePolicyFileError;
 use ldgba_core::mdp::MdpError as CoreMdpError;
 use ldgba_core::product::ProductError as CoreProductError;
@@ -101,6 +102,14 @@ pub enum CoreError {
     Train(String),
     /// An exact analysis that cannot be carried out.
     Analysis(CoreAnalysisError),
+    /// A baseline automaton that cannot be built.
+    Baseline(CoreBaselineError),
+}
+
+impl From<CoreBaselineError> for CoreError {
+    fn from(e: CoreBaselineError) -> Self {
+        CoreError::Baseline(e)
+    }
 }
 
 impl From<CoreAnalysisError> for CoreError {
@@ -201,6 +210,12 @@ impl From<CoreError> for PyErr {
                 })
             }
             CoreError::Analysis(a) => AnalysisError::new_err(a.to_string()),
+            CoreError::Baseline(b @ CoreBaselineError::StateLimit { limit }) => {
+                with_attrs(py, StateLimitError::new_err(b.to_string()), |v| {
+                    v.setattr("limit", limit)
+                })
+            }
+            CoreError::Baseline(b) => TranslateError::new_err(b.to_string()),
         })
     }
 }

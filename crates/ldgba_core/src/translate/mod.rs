@@ -2,7 +2,7 @@
 //! asymmetric construction, apply language-preserving reductions, keep the smallest.
 
 mod asymmetric;
-mod bdd;
+pub(crate) mod bdd;
 mod common;
 mod ctx;
 mod raw;

@@ -85,14 +85,19 @@ impl<'a> Checker<'a> {
     /// Automaton APs are matched to formula APs by name. Formula APs missing from the
     /// automaton must not matter: the word with those bits flipped must get the same verdict.
     pub fn check(&self, aut: &Automaton, label: &str) -> Result<(), String> {
-        let text = || formula_text(self.arena, self.f);
         if !is_limit_deterministic(aut) {
             return Err(format!(
                 "[{label}] automaton is not limit-deterministic\n  formula: {}\n{}",
-                text(),
+                formula_text(self.arena, self.f),
                 summary(aut)
             ));
         }
+        self.check_language(aut, label)
+    }
+
+    /// Compare `aut` (any acceptance condition) with the evaluator on every lasso.
+    pub fn check_language(&self, aut: &Automaton, label: &str) -> Result<(), String> {
+        let text = || formula_text(self.arena, self.f);
         // Bit of the lasso letter feeding each automaton AP.
         let narena = self.arena.ap_names().len() as u32;
         let mut extra = 0u32;
