@@ -81,6 +81,7 @@ def test_public_names() -> None:
         "compare_optimum",
         "guidance",
         "optimal_policy",
+        "sweep",
         "export_mdp",
         "export_product",
     }

@@ -38,6 +38,7 @@ from ldgba_rl._ldgba import (
 )
 from ldgba_rl.report import rollout_summary
 from ldgba_rl.scenario import Scenario, ScenarioError
+from ldgba_rl.sweeps import sweep
 from ldgba_rl.training import TrainingInterrupted, TrainResult, train, train_many
 
 __all__ = [
@@ -76,6 +77,7 @@ __all__ = [
     "optimal_policy",
     "parse_ltl",
     "rollout_summary",
+    "sweep",
     "train",
     "train_many",
 ]
