@@ -63,3 +63,18 @@ def test_stub_members_exist_at_runtime(cls: str) -> None:
     assert not missing
     public_runtime = {m for m in dir(runtime) if not m.startswith("_")}
     assert public_runtime <= members
+
+
+def test_mypy_stubtest_passes() -> None:
+    # stubtest imports the extension and compares every signature with the stub.
+    pytest.importorskip("mypy")
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    allowlist = Path(__file__).with_name("stubtest_allowlist.txt")
+    proc = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "ldgba_rl._ldgba", "--allowlist", str(allowlist)],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr

@@ -82,8 +82,8 @@ class Formula:
     """An immutable LTL formula, compared and hashed by its printed text."""
 
     def __new__(cls, text: str) -> Formula: ...
-    def __eq__(self, other: object) -> bool: ...
-    def __ne__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
     def __hash__(self) -> int: ...
     def __reduce__(self) -> tuple[type[Formula], tuple[str]]: ...
     @property
@@ -136,7 +136,7 @@ class Automaton:
         """Number of states of the deterministic part, 0 when there is none."""
     def to_ldba(self) -> Automaton:
         """The LDBA baseline: degeneralized to one Büchi set."""
-    def to_dra(self, max_states: int = 100000) -> Automaton:
+    def to_dra(self, max_states: int = ...) -> Automaton:
         """The DRA baseline: a deterministic Rabin automaton for the same language."""
     def to_hoa(self, epsilon: Literal["fold", "keep"] = "fold") -> str:
         """HOA v1 text."""
@@ -182,7 +182,7 @@ class MDP:
     ) -> MDP:
         """Regions with label legends, connected by undirected edges."""
     @staticmethod
-    def office(doors_closed: Sequence[str] = ()) -> MDP:
+    def office(doors_closed: Sequence[str] = ...) -> MDP:
         """The paper's office (SPEC §9 case 4)."""
     def to_json(self) -> str:
         """JSON text in the schema of SPEC §5."""
@@ -229,7 +229,7 @@ class RelaxedProduct:
         gamma: float = 0.999,
         gamma_b: float = 0.9,
         r_acc: float = 10.0,
-        max_pairs: int = 134217728,
+        max_pairs: int = ...,
     ) -> RelaxedProduct: ...
     @property
     def num_states(self) -> int:
@@ -281,6 +281,7 @@ class RelaxedProduct:
     def action_info(self, x: int, u: int) -> tuple[str, str | None, int, int]:
         """``(kind, MDP action, edge or ε target, cost)`` of an action."""
 
+@final
 class Trainer:
     """One Q-learning run; ``run`` continues it chunk by chunk."""
 
@@ -324,6 +325,7 @@ class Trainer:
     def greedy_policy(self, seed: int = 0) -> Policy:
         """The greedy policy of the current Q-table."""
 
+@final
 class TrainerGroup:
     """Independent runs, one per seed, advanced in parallel."""
 
