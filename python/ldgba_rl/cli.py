@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import NoReturn, TextIO
 
 from ldgba_rl import Automaton, LdgbaError, __version__
-from ldgba_rl import analysis_cli, learn_cli
+from ldgba_rl import analysis_cli, learn_cli, reproduce_cli
 
 PROG = "ldgba-rl"
 EXIT_USAGE = 2
@@ -97,6 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
     learn_cli.add_demo(sub, _positive_int)
     analysis_cli.add_check(sub)
     analysis_cli.add_evaluate(sub)
+    reproduce_cli.add_reproduce(sub)
     return parser
 
 

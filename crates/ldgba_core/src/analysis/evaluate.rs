@@ -176,7 +176,6 @@ pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, 
     let g = induce(policy, opts.max_states)?;
     let n = g.ids.len();
     let (comp, members) = g.chain.components();
-    let all = p.all_sets();
     let (tol, cap) = (opts.tolerance, opts.max_sweeps);
     let mut stats = Solve::default();
     let mut note = |s: Solve| {
@@ -212,7 +211,8 @@ pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, 
         bsccs.push(Bscc {
             states,
             marks,
-            accepting: !deadlock && marks & all == all,
+            // Every move inside is taken infinitely often: its marks are the Inf-sets.
+            accepting: !deadlock && p.automaton.acceptance.holds(marks),
             zero_cost,
             deadlock,
             probability: 0.0,
