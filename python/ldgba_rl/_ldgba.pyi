@@ -223,7 +223,7 @@ class RelaxedProduct:
         cls,
         mdp: MDP,
         automaton: Automaton,
-        mode: Literal["relaxed", "standard", "plain"] = "relaxed",
+        mode: Literal["relaxed", "standard", "plain", "rabin"] = "relaxed",
         reward: Literal["multi-discount", "paper"] = "multi-discount",
         beta: float = 1.0,
         gamma: float = 0.999,

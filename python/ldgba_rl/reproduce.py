@@ -22,8 +22,9 @@ from ldgba_rl import scenarios
 from ldgba_rl._ldgba import Automaton, RelaxedProduct, Trainer, evaluate, optimal_policy
 from ldgba_rl.scenario import Scenario
 
-VARIANTS = ("e-ldgba", "ldgba", "ldba")
-"""E-LDGBA (relaxed product with frontier), plain LDGBA (no frontier), LDBA (degeneralized)."""
+VARIANTS = ("e-ldgba", "ldgba", "ldba", "dra")
+"""E-LDGBA (relaxed product with frontier), plain LDGBA (no frontier), LDBA (degeneralized),
+DRA (Rabin automaton with the reward of Sadigh et al.)."""
 
 REWARDS = ("multi-discount", "paper")
 CASES = ("case1", "case2", "case3a", "case3b", "case4a", "case4b")
@@ -41,7 +42,7 @@ def build(sc: Scenario, variant: str, reward: str) -> RelaxedProduct:
         params["mode"] = "plain"
     elif variant == "dra":
         aut = aut.to_dra()
-        params["mode"] = "plain"
+        params["mode"] = "rabin"
     elif variant != "e-ldgba":
         raise ValueError(f"unknown variant {variant!r}; the variants are {', '.join(VARIANTS)}")
     return RelaxedProduct(sc.mdp(), aut, **params)

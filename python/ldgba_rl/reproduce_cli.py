@@ -28,7 +28,7 @@ def add_reproduce(sub: Any) -> None:
     p = sub.add_parser(
         "reproduce",
         help="rerun the paper's comparisons and Table I with exact metrics",
-        description="Train E-LDGBA, plain LDGBA and LDBA on every case study in both reward "
+        description="Train E-LDGBA, plain LDGBA, LDBA and DRA on every case study in both reward "
         "modes over several seeds, evaluate the greedy policies exactly during training, run "
         "Table I, and write reproduction.md with tables and plots.",
     )

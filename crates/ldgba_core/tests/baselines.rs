@@ -96,3 +96,47 @@ fn non_limit_deterministic_input_is_refused() {
     let aut = from_hoa(hoa).unwrap();
     assert_eq!(ldba(&aut), Err(BaselineError::NotLimitDeterministic));
 }
+
+#[test]
+fn dra_product_learns_case1_like_the_ldgba() {
+    use ldgba_core::analysis::{evaluate, feasibility};
+    use ldgba_core::learn::{Policy, TrainConfig, Trainer};
+    use ldgba_core::mdp::{paper_case1, PAPER_CASE1_TASK};
+    use ldgba_core::product::{Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
+    use std::sync::Arc;
+
+    let mdp = paper_case1().unwrap();
+    let aut = translate(PAPER_CASE1_TASK, &TranslateOptions::default()).unwrap();
+    let d = dra(&aut, DEFAULT_MAX_DRA_STATES).unwrap();
+    // A Rabin automaton is refused by the frontier product and taken by the Rabin mode.
+    let relaxed = Product::new(
+        &mdp,
+        &d,
+        ProductMode::Relaxed,
+        RewardConfig::default(),
+        DEFAULT_MAX_PAIRS,
+    );
+    assert!(relaxed.is_err());
+    let p = Arc::new(
+        Product::new(
+            &mdp,
+            &d,
+            ProductMode::Rabin,
+            RewardConfig::default(),
+            DEFAULT_MAX_PAIRS,
+        )
+        .unwrap(),
+    );
+    let cfg = TrainConfig {
+        episodes: 20_000,
+        horizon: 100,
+        seed: 1,
+        ..TrainConfig::default()
+    };
+    let mut t = Trainer::new(p.clone(), cfg).unwrap();
+    t.run(u64::MAX);
+    let ev = evaluate(&Policy::greedy(p, t.q(), 0)).unwrap();
+    assert_eq!(feasibility(&mdp, &aut).unwrap().max_p_phi, 1.0);
+    // The DRA's BSCC acceptance is the Rabin condition; learning reaches the task surely.
+    assert!(ev.p_exact > 0.99, "{ev:?}");
+}

@@ -67,7 +67,7 @@ impl PyProduct {
     ) -> PyResult<Self> {
         let mode = parse_mode(mode).ok_or_else(|| {
             PyValueError::new_err(format!(
-                "mode must be one of 'relaxed', 'standard', 'plain', not '{mode}'"
+                "mode must be one of 'relaxed', 'standard', 'plain', 'rabin', not '{mode}'"
             ))
         })?;
         let reward_mode = parse_reward(reward).ok_or_else(|| {

@@ -42,6 +42,7 @@ pub fn mode_name(m: ProductMode) -> &'static str {
         ProductMode::Relaxed => "relaxed",
         ProductMode::Standard => "standard",
         ProductMode::PlainLdgba => "plain",
+        ProductMode::Rabin => "rabin",
     }
 }
 
@@ -51,6 +52,7 @@ pub fn parse_mode(s: &str) -> Option<ProductMode> {
         "relaxed" => Some(ProductMode::Relaxed),
         "standard" => Some(ProductMode::Standard),
         "plain" => Some(ProductMode::PlainLdgba),
+        "rabin" => Some(ProductMode::Rabin),
         _ => None,
     }
 }

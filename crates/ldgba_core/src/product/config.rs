@@ -10,6 +10,10 @@ pub enum ProductMode {
     Standard,
     /// Relaxed product without a frontier: any mark earns (the plain-LDGBA baseline).
     PlainLdgba,
+    /// Relaxed product of a deterministic Rabin automaton, no frontier (the DRA baseline):
+    /// the reward of Sadigh et al. (CDC 2014), positive on the moves in some F_i, negative
+    /// on those in some E_i.
+    Rabin,
 }
 
 /// How rewards and discounts are assigned.
@@ -79,6 +83,16 @@ impl RewardConfig {
                 };
                 (r - self.beta * scale * w, g)
             }
+        }
+    }
+
+    /// The negative reward of a move in an E-set of a Rabin pair: the accepting reward,
+    /// negated (so that the E and F moves of one pair balance).
+    #[inline]
+    pub fn rabin_penalty(&self) -> f64 {
+        match self.mode {
+            RewardMode::Paper => self.r_acc,
+            RewardMode::MultiDiscount => 1.0 - self.gamma_b,
         }
     }
 

@@ -98,6 +98,8 @@ pub struct Product {
     pub(crate) move_start: Vec<u32>,
     pub(crate) move_target: Vec<u32>,
     pub(crate) move_marks: Vec<u64>,
+    /// Per move, whether it is in an E-set of a Rabin pair (Rabin mode only; empty otherwise).
+    pub(crate) move_rejecting: Vec<bool>,
     pub(crate) eps_start: Vec<u32>,
     pub(crate) eps_target: Vec<u32>,
     /// Cost of move m of q under letter l at `cost_start[q] + l * nm(q) + m`.
@@ -141,6 +143,25 @@ fn cumulative(probs: impl Iterator<Item = f64>) -> Vec<f64> {
     out
 }
 
+/// `(E, F)`: the union of the Fin-sets and of the Inf-sets of a Rabin condition
+/// (a disjunction of `Fin(e) & Inf(f)` pairs).
+fn rabin_masks(aut: &Automaton) -> Result<(u64, u64), ProductError> {
+    let pairs = aut.acceptance.to_dnf();
+    let single = |m: u64| m.count_ones() <= 1;
+    if pairs
+        .iter()
+        .any(|&(fin, inf)| !single(fin) || inf.count_ones() != 1)
+    {
+        return Err(ProductError::Automaton(
+            "mode \"rabin\" needs Rabin acceptance: (Fin(e1)&Inf(f1)) | (Fin(e2)&Inf(f2)) | ..."
+                .into(),
+        ));
+    }
+    Ok(pairs
+        .iter()
+        .fold((0, 0), |(e, f), &(fin, inf)| (e | fin, f | inf)))
+}
+
 impl Product {
     /// Compile the product of a validated MDP and a generalized Büchi automaton.
     pub fn new(
@@ -157,11 +178,18 @@ impl Product {
             .clone()
             .normalized()
             .map_err(|e| ProductError::Mdp(e.to_string()))?;
-        if aut.acceptance.as_generalized_buchi().is_none() {
-            return Err(ProductError::Automaton(
-                "acceptance must be generalized Büchi (Inf(0)&...&Inf(k-1))".into(),
-            ));
-        }
+        let rabin = if mode == ProductMode::Rabin {
+            Some(rabin_masks(aut)?)
+        } else {
+            if aut.acceptance.as_generalized_buchi().is_none() {
+                return Err(ProductError::Automaton(
+                    "acceptance must be generalized Büchi (Inf(0)&...&Inf(k-1)); use mode \"rabin\" \
+                     for a Rabin automaton"
+                        .into(),
+                ));
+            }
+            None
+        };
         let Some(&q0) = aut.initial.first() else {
             return Err(ProductError::Automaton("no start state".into()));
         };
@@ -170,7 +198,7 @@ impl Product {
                 "several start states; use one start state".into(),
             ));
         }
-        if aut.num_sets > 16 {
+        if aut.num_sets > 16 && rabin.is_none() {
             return Err(ProductError::Automaton(format!(
                 "{} acceptance sets; the frontier supports at most 16",
                 aut.num_sets
@@ -245,6 +273,7 @@ impl Product {
         let mut move_start = vec![0u32];
         let mut move_target = Vec::new();
         let mut move_marks = Vec::new();
+        let mut move_rejecting = Vec::new();
         let mut eps_start = vec![0u32];
         let mut eps_target = Vec::new();
         let mut cost_start = Vec::new();
@@ -254,7 +283,15 @@ impl Product {
         for st in &aut.states {
             for e in &st.edges {
                 move_target.push(e.target);
-                move_marks.push(e.marks);
+                match rabin {
+                    // One pseudo set, seen by the moves of some F_i; the E_i moves are
+                    // remembered apart for their penalty.
+                    Some((fin, inf)) => {
+                        move_marks.push(u64::from(e.marks & inf != 0));
+                        move_rejecting.push(e.marks & fin != 0);
+                    }
+                    None => move_marks.push(e.marks),
+                }
             }
             move_start.push(move_target.len() as u32);
             eps_target.extend(st.epsilon.iter().copied());
@@ -271,12 +308,13 @@ impl Product {
                 free_start.push(free_moves.len() as u32);
             }
         }
-        let all_sets = aut.all_sets();
-        let n_t: u32 = if mode == ProductMode::PlainLdgba || aut.num_sets == 0 {
-            1
-        } else {
-            (1u32 << aut.num_sets) - 1
-        };
+        let all_sets = if rabin.is_some() { 1 } else { aut.all_sets() };
+        let n_t: u32 =
+            if matches!(mode, ProductMode::PlainLdgba | ProductMode::Rabin) || aut.num_sets == 0 {
+                1
+            } else {
+                (1u32 << aut.num_sets) - 1
+            };
         let n_sl = sl_state.len() as u64;
         let mut block_start = Vec::with_capacity((n_sl * n_q as u64) as usize);
         let mut block_len = Vec::with_capacity((n_sl * n_q as u64) as usize);
@@ -327,6 +365,7 @@ impl Product {
             move_start,
             move_target,
             move_marks,
+            move_rejecting,
             eps_start,
             eps_target,
             cost_start,

@@ -381,7 +381,10 @@ impl Product {
         let nm = self.n_moves(q);
         let w = self.cost[(self.cost_start[q as usize] + letter * nm + edge) as usize] as u32;
         let (t2, earned, round) = self.advance_frontier(frontier, self.move_marks[m]);
-        let (reward, discount) = self.reward.reward(earned, w);
+        let (mut reward, discount) = self.reward.reward(earned, w);
+        if self.mode == ProductMode::Rabin && self.move_rejecting[m] {
+            reward -= self.reward.rabin_penalty();
+        }
         Moved {
             sl,
             q: self.move_target[m],
