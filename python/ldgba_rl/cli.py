@@ -164,7 +164,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     run: Callable[[argparse.Namespace, TextIO], int | None] = args.run
     try:
         code = run(args, sys.stdout)
-    except (CliError, LdgbaError, learn_cli.RunFolderError, analysis_cli.AnalysisCliError) as e:
+    except (CliError, LdgbaError, learn_cli.RunFolderError, analysis_cli.AnalysisCliError,
+            reproduce_cli.R.ReproduceError) as e:
         _fail(str(e))
     except OSError as e:
         where = f"{e.filename}: " if e.filename else ""

@@ -29,6 +29,11 @@ DRA (Rabin automaton with the reward of Sadigh et al.)."""
 REWARDS = ("multi-discount", "paper")
 CASES = ("case1", "case2", "case3a", "case3b", "case4a", "case4b")
 SUCCESS_P = 0.99
+
+
+class ReproduceError(Exception):
+    """A bad option of ``ldgba-rl reproduce`` (one line, exit code 2)."""
+
 SUCCESS_SLACK = 0.01
 
 

@@ -38,6 +38,13 @@ def add_reproduce(sub: Any) -> None:
                    help="folder for reproduction.md and reproduction/*.png (default docs)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="N")
     p.add_argument("--cases", nargs="+", choices=R.CASES, default=list(R.CASES))
+    p.add_argument("--seeds", type=int, metavar="N", help="seeds per configuration")
+    p.add_argument("--episodes", type=int, metavar="N",
+                   help="episodes per run (default: each scenario's own; --quick: 2000)")
+    p.add_argument("--checkpoints", type=int, metavar="N", help="exact evaluations per run")
+    p.add_argument("--table1", nargs="*", metavar="GRID",
+                   choices=("table1_15", "table1_25", "table1_40"),
+                   help="Table I grids (none: skip Table I)")
     p.set_defaults(run=_run)
 
 
@@ -107,7 +114,8 @@ def _markdown(cfg: dict[str, Any], curves: list[R.Curve], refs: dict[str, R.Refe
         "",
         f"Written by `ldgba-rl reproduce{' --quick' if cfg['quick'] else ''}` in {seconds:.0f} s "
         f"on {os.cpu_count()} cores ({platform.machine()}); {cfg['seeds']} seeds per "
-        "configuration; each scenario's own horizon and schedules (docs/learning.md); "
+        f"configuration; {cfg['episodes'] or 'each scenario' + chr(39) + 's own number of'} "
+        "episodes; each scenario's own horizon and schedules (docs/learning.md); "
         f"the greedy policy is evaluated exactly {cfg['checkpoints']} times per run.",
         "",
         "A run **succeeds** from the first evaluation after which every evaluated greedy policy "
@@ -151,6 +159,15 @@ def _markdown(cfg: dict[str, Any], curves: list[R.Curve], refs: dict[str, R.Refe
 
 def _run(args: argparse.Namespace, out: TextIO) -> int:
     cfg = dict(QUICK if args.quick else FULL, quick=args.quick)
+    for key in ("seeds", "episodes", "checkpoints"):
+        if getattr(args, key) is not None:
+            if getattr(args, key) < 1:
+                raise R.ReproduceError(f"--{key} must be at least 1")
+            cfg[key] = getattr(args, key)
+            if key == "episodes":
+                cfg["table1_episodes"] = args.episodes
+    if args.table1 is not None:
+        cfg["table1"] = tuple(args.table1)
     seeds = list(range(cfg["seeds"]))
     start = time.perf_counter()
 
