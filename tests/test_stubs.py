@@ -52,6 +52,7 @@ def test_stubs_list_exactly_the_module_names() -> None:
         "Feasibility",
         "Evaluation",
         "Guidance",
+        "EnvBatch",
     ],
 )
 def test_stub_members_exist_at_runtime(cls: str) -> None:

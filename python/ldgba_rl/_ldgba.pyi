@@ -351,6 +351,51 @@ class TrainerGroup:
     def __len__(self) -> int: ...
 
 @final
+class EnvBatch:
+    """Episodes of one product stepped together in Rust, each with its own PCG stream."""
+
+    def __new__(
+        cls,
+        product: RelaxedProduct,
+        num_envs: int,
+        *,
+        random_start: bool = False,
+        horizon: int | None = None,
+        invalid_action: Literal["wrap", "raise"] = "wrap",
+    ) -> EnvBatch: ...
+    @property
+    def num_envs(self) -> int:
+        """Number of episodes."""
+    @property
+    def max_actions(self) -> int:
+        """Size of the action space: the longest row of the product."""
+    @property
+    def max_labels(self) -> int:
+        """Most labels any MDP state has."""
+    def states(self) -> npt.NDArray[np.int64]:
+        """Current product state of every episode."""
+    def masks(self) -> npt.NDArray[np.int8]:
+        """Action masks of the current states, one row per episode."""
+    def reset(self, i: int, seed: int | None = None) -> int:
+        """Restart episode ``i`` (re-seeded when ``seed`` is given); its new state."""
+    def step(
+        self, actions: npt.NDArray[np.int64], autoreset: bool = True
+    ) -> tuple[
+        npt.NDArray[np.int64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.int64],
+        npt.NDArray[np.int8],
+    ]:
+        """``(next, reward, cost, discount, earned, round, terminated, truncated, taken,
+        masks)`` of one step of every episode."""
+
+@final
 class Policy:
     """A deterministic policy on a product."""
 

@@ -5,6 +5,7 @@
 
 mod analysis;
 mod automaton;
+mod env;
 mod errors;
 mod formula;
 mod mdp;
@@ -30,6 +31,7 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<train::PyTrainer>()?;
     m.add_class::<train::PyTrainerGroup>()?;
     m.add_class::<policy::PyPolicy>()?;
+    m.add_class::<env::PyEnvBatch>()?;
     m.add_class::<analysis::PyFeasibility>()?;
     m.add_class::<analysis::PyEvaluation>()?;
     m.add_class::<analysis::PyGuidance>()?;

@@ -238,6 +238,16 @@ impl PyProduct {
         })
     }
 
+    /// The product is immutable, so a copy may share it (`gymnasium.make` deep-copies kwargs).
+    fn __copy__(slf: Bound<'_, Self>) -> Bound<'_, Self> {
+        slf
+    }
+
+    /// Shares the product, as `__copy__` does.
+    fn __deepcopy__<'py>(slf: Bound<'py, Self>, _memo: &Bound<'py, PyAny>) -> Bound<'py, Self> {
+        slf
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "<RelaxedProduct ({}, {}): {} states, {} state-action pairs>",
