@@ -1,0 +1,287 @@
+"""Gymnasium environments over a :class:`~ldgba_rl.RelaxedProduct`, stepped in Rust.
+
+Importing this module needs ``gymnasium`` (the ``gym`` extra) and registers the id
+``ldgba_rl/Product-v0``; ``import ldgba_rl`` alone never imports gymnasium. See ``docs/gym.md``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ldgba_rl._ldgba import MDP, Automaton, EnvBatch, RelaxedProduct
+
+__all__ = ["ENV_ID", "ProductEnv", "VectorProductEnv"]
+
+ENV_ID = "ldgba_rl/Product-v0"
+"""The registered id: ``gymnasium.make(ENV_ID, product=...)``."""
+
+Observation = Literal["discrete", "dict"]
+InvalidAction = Literal["wrap", "raise"]
+
+_SEED_MOD = 2**64
+
+
+def _product_inputs(p: RelaxedProduct) -> tuple[Any, ...]:
+    """What rebuilds `p`: the product itself does not pickle, its MDP (JSON) and automaton
+    (HOA with ε-edges kept) do, and the build is deterministic."""
+    return (
+        p.mdp,
+        p.automaton.to_hoa(epsilon="keep"),
+        p.mode,
+        p.reward,
+        p.beta,
+        p.gamma,
+        p.gamma_b,
+        p.r_acc,
+        max(p.num_pairs, 1 << 27),
+    )
+
+
+def _rebuild(mdp: MDP, hoa: str, *params: Any) -> RelaxedProduct:
+    return RelaxedProduct(mdp, Automaton.from_hoa(hoa), *params)
+
+
+def _observation_space(p: RelaxedProduct, max_labels: int, kind: str) -> spaces.Space[Any]:
+    if kind == "discrete":
+        return spaces.Discrete(p.num_states)
+    if kind == "dict":
+        return spaces.Dict(
+            {
+                "s": spaces.Discrete(p.num_mdp_states),
+                "l": spaces.Discrete(max_labels),
+                "q": spaces.Discrete(p.num_automaton_states),
+                "T": spaces.MultiBinary(p.num_acceptance_sets),
+            }
+        )
+    raise ValueError(f"observation must be 'discrete' or 'dict', not {kind!r}")
+
+
+def _frontier_bits(frontier: int, n_sets: int) -> np.ndarray:
+    return np.array([(frontier >> k) & 1 for k in range(n_sets)], dtype=np.int8)
+
+
+class ProductEnv(gym.Env[Any, np.int64]):
+    """One episode of the product MDP: observation the product state (a ``Discrete`` index or
+    a dict of (s, l, q, T)), action an index into the state's Q-row, reward the product's.
+
+    ``info`` carries ``action_mask`` (int8, 1 for the allowed moves of the new state),
+    ``cost``, ``discount``, ``earned``, ``round`` and ``product_action`` (the row index taken).
+    An action outside the mask takes allowed move ``action mod k`` with
+    ``invalid_action="wrap"`` (the default: agents without masks still act in the product) or
+    raises ``ValueError`` with ``"raise"``. Episodes truncate after ``horizon`` steps; in the
+    standard product, entering the rejecting sink (no allowed move) terminates.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": ["ansi"], "render_fps": 4}
+
+    def __init__(
+        self,
+        product: RelaxedProduct,
+        *,
+        random_start: bool = False,
+        horizon: int | None = None,
+        observation: Observation = "discrete",
+        invalid_action: InvalidAction = "wrap",
+        render_mode: str | None = None,
+    ) -> None:
+        if render_mode not in (None, "ansi"):
+            raise ValueError(f"render_mode must be None or 'ansi', not {render_mode!r}")
+        self.product = product
+        self.random_start = random_start
+        self.horizon = horizon
+        self.observation = observation
+        self.invalid_action = invalid_action
+        self.render_mode = render_mode
+        self._batch = EnvBatch(
+            product, 1, random_start=random_start, horizon=horizon, invalid_action=invalid_action
+        )
+        self.observation_space = _observation_space(
+            product, self._batch.max_labels, observation
+        )
+        self.action_space = spaces.Discrete(self._batch.max_actions)
+        self._state = int(self._batch.states()[0])
+        self._seeded = False
+
+    def _obs(self, x: int) -> Any:
+        if self.observation == "discrete":
+            return np.int64(x)
+        s, l, q, t = self.product.decode(x)
+        return {
+            "s": np.int64(s),
+            "l": np.int64(l),
+            "q": np.int64(q),
+            "T": _frontier_bits(t, self.product.num_acceptance_sets),
+        }
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Any, dict[str, Any]]:
+        """Start an episode; a given `seed` fixes it and every later one until the next seed."""
+        super().reset(seed=seed)
+        if seed is not None:
+            rust_seed: int | None = seed % _SEED_MOD
+        elif not self._seeded:
+            # Unseeded first reset: draw from Gymnasium's (entropy-seeded) generator.
+            rust_seed = int(self.np_random.integers(0, 2**63))
+        else:
+            rust_seed = None
+        self._seeded = True
+        self._state = self._batch.reset(0, rust_seed)
+        return self._obs(self._state), {"action_mask": self._batch.masks()[0]}
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        """Move once; see the class docstring for the meaning of `action` and ``info``."""
+        a = np.asarray([action], dtype=np.int64)
+        nxt, rew, cost, disc, earned, rnd, term, trunc, taken, mask = self._batch.step(
+            a, autoreset=False
+        )
+        self._state = int(nxt[0])
+        info = {
+            "action_mask": mask[0],
+            "cost": float(cost[0]),
+            "discount": float(disc[0]),
+            "earned": bool(earned[0]),
+            "round": bool(rnd[0]),
+            "product_action": int(taken[0]),
+        }
+        return self._obs(self._state), float(rew[0]), bool(term[0]), bool(trunc[0]), info
+
+    def action_masks(self) -> np.ndarray:
+        """The mask of the current state as booleans (what sb3-contrib's MaskablePPO calls)."""
+        return self._batch.masks()[0].astype(bool)
+
+    def render(self) -> str | None:
+        """With ``render_mode="ansi"``: the current (s, l, q, T) and the MDP state's name."""
+        if self.render_mode != "ansi":
+            return None
+        s, l, q, t = self.product.decode(self._state)
+        name = self.product.mdp.state_names[s]
+        return f"x={self._state} s={s} ({name}) l={l} q={q} T={t:#b}"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # A restored environment starts afresh: call reset() before stepping it.
+        kwargs = {
+            "random_start": self.random_start,
+            "horizon": self.horizon,
+            "observation": self.observation,
+            "invalid_action": self.invalid_action,
+            "render_mode": self.render_mode,
+        }
+        return (_restore, (ProductEnv, _product_inputs(self.product), 1, kwargs))
+
+
+def _restore(cls: type, inputs: tuple[Any, ...], num_envs: int, kwargs: dict[str, Any]) -> Any:
+    product = _rebuild(*inputs)
+    if cls is ProductEnv:
+        return ProductEnv(product, **kwargs)
+    return cls(product, num_envs, **kwargs)
+
+
+class VectorProductEnv(VectorEnv[Any, Any, Any]):
+    """`num_envs` :class:`ProductEnv` episodes stepped in one Rust call, with Gymnasium's
+    next-step autoreset. ``reset(seed=s)`` seeds episode ``i`` with ``s + i``, so the batch
+    equals ``SyncVectorEnv`` over single environments seeded the same way, step for step.
+    ``infos`` holds arrays: ``action_mask`` (num_envs × actions, int8), ``cost``,
+    ``discount``, ``earned``, ``round``, ``product_action`` (-1 where an episode restarted).
+    """
+
+    metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        product: RelaxedProduct,
+        num_envs: int,
+        *,
+        random_start: bool = False,
+        horizon: int | None = None,
+        observation: Observation = "discrete",
+        invalid_action: InvalidAction = "wrap",
+    ) -> None:
+        self.product = product
+        self.num_envs = num_envs
+        self.random_start = random_start
+        self.horizon = horizon
+        self.observation = observation
+        self.invalid_action = invalid_action
+        self._batch = EnvBatch(
+            product,
+            num_envs,
+            random_start=random_start,
+            horizon=horizon,
+            invalid_action=invalid_action,
+        )
+        self.single_observation_space = _observation_space(
+            product, self._batch.max_labels, observation
+        )
+        self.single_action_space = spaces.Discrete(self._batch.max_actions)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self._bits = 1 << np.arange(product.num_acceptance_sets, dtype=np.int64)
+        self._seeded = False
+
+    def _obs(self, x: np.ndarray) -> Any:
+        if self.observation == "discrete":
+            return x
+        parts = np.array([self.product.decode(int(v)) for v in x], dtype=np.int64)
+        return {
+            "s": parts[:, 0].copy(),
+            "l": parts[:, 1].copy(),
+            "q": parts[:, 2].copy(),
+            "T": ((parts[:, 3:4] & self._bits) != 0).astype(np.int8),
+        }
+
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Any, dict[str, Any]]:
+        """Restart every episode; `seed` is one int (episode i gets seed + i) or one per episode."""
+        super().reset(seed=seed if isinstance(seed, int) or seed is None else None)
+        if seed is None:
+            if self._seeded:
+                seeds: list[int | None] = [None] * self.num_envs
+            else:
+                base = int(self.np_random.integers(0, 2**63))
+                seeds = [base + i for i in range(self.num_envs)]
+        elif isinstance(seed, int):
+            seeds = [seed + i for i in range(self.num_envs)]
+        else:
+            if len(seed) != self.num_envs:
+                raise ValueError(f"expected {self.num_envs} seeds, got {len(seed)}")
+            seeds = list(seed)
+        self._seeded = True
+        for i, s in enumerate(seeds):
+            self._batch.reset(i, None if s is None else s % _SEED_MOD)
+        return self._obs(self._batch.states()), {"action_mask": self._batch.masks()}
+
+    def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Step every episode (restarting those that ended at the previous step)."""
+        a = np.asarray(actions, dtype=np.int64).reshape(self.num_envs)
+        nxt, rew, cost, disc, earned, rnd, term, trunc, taken, mask = self._batch.step(a)
+        info: dict[str, Any] = {
+            "action_mask": mask,
+            "cost": cost,
+            "discount": disc,
+            "earned": earned,
+            "round": rnd,
+            "product_action": taken,
+        }
+        return self._obs(nxt), rew, term, trunc, info
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        kwargs = {
+            "random_start": self.random_start,
+            "horizon": self.horizon,
+            "observation": self.observation,
+            "invalid_action": self.invalid_action,
+        }
+        inputs = _product_inputs(self.product)
+        return (_restore, (VectorProductEnv, inputs, self.num_envs, kwargs))
+
+
+if ENV_ID not in gym.registry:
+    gym.register(id=ENV_ID, entry_point="ldgba_rl.envs:ProductEnv")
