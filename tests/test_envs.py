@@ -177,3 +177,18 @@ def test_vector_env_spaces_and_errors() -> None:
         venv._batch.step(np.zeros(3, dtype=np.int64))
     with pytest.raises(ValueError, match="episode 0"):
         venv.step(np.full(4, venv.single_action_space.n))
+
+
+def test_a_sink_start_terminates_at_once() -> None:
+    # Random starts on the obstacle begin in the standard product's rejecting sink.
+    p = RelaxedProduct(case1_mdp(), Automaton.from_ltl(PHI1), mode="standard")
+    env = ProductEnv(p, random_start=True)
+    for seed in range(2000):
+        obs, info = env.reset(seed=seed)
+        if not info["action_mask"].any():
+            break
+    else:
+        pytest.fail("no random start in the sink")
+    nxt, reward, terminated, truncated, info = env.step(0)
+    assert (int(nxt), reward, terminated, truncated) == (int(obs), 0.0, True, False)
+    assert info["product_action"] == -1

@@ -60,52 +60,62 @@ pub struct PyEnvBatch {
     elapsed: Vec<u32>,
     /// Ended at the last step: the next autoresetting step restarts it.
     ended: Vec<bool>,
+    /// Action masks of the current states, row-major: kept so that a step reads them.
+    mask: Vec<i8>,
     rngs: Vec<Pcg64Mcg>,
 }
 
 impl PyEnvBatch {
-    /// The actions of `x` an agent may choose (the standard product forbids violations).
-    fn allowed_actions(p: &Product, x: u32) -> impl Iterator<Item = u32> + '_ {
-        let (_, len) = p.row(x);
-        (0..len as u32).filter(move |&u| p.allowed(x, u))
+    fn row_mask(&self, i: usize) -> &[i8] {
+        let a = self.max_actions as usize;
+        &self.mask[i * a..(i + 1) * a]
     }
 
-    /// The product action that action `u` of the action space takes in `x` (`None` in a
-    /// state without allowed moves), or why the action is refused.
-    fn resolve(&self, x: u32, u: i64) -> Result<Option<u32>, String> {
-        let p = &self.product;
-        let n_allowed = Self::allowed_actions(p, x).count() as u32;
+    /// The product action that action `u` of the action space takes in episode `i` (`None`
+    /// in a state without allowed moves), or why the action is refused.
+    fn resolve(&self, i: usize, u: i64) -> Result<Option<u32>, String> {
         if u < 0 || u >= i64::from(self.max_actions) {
             return Err(format!(
                 "action {u} is outside the action space Discrete({})",
                 self.max_actions
             ));
         }
+        let row = self.row_mask(i);
+        let allowed = || row.iter().enumerate().filter(|(_, &m)| m == 1);
+        let n_allowed = allowed().count();
         if n_allowed == 0 {
             return Ok(None);
         }
-        let u = u as u32;
-        let (_, len) = p.row(x);
-        if (u as usize) < len && p.allowed(x, u) {
-            return Ok(Some(u));
+        if row[u as usize] == 1 {
+            return Ok(Some(u as u32));
         }
         if !self.wrap {
             return Err(format!(
-                "action {u} is not a valid move of product state {x} ({n_allowed} allowed \
-                 moves; see info[\"action_mask\"]), and invalid_action=\"raise\""
+                "action {u} is not a valid move of product state {} ({n_allowed} allowed \
+                 moves; see info[\"action_mask\"]), and invalid_action=\"raise\"",
+                self.state[i]
             ));
         }
         // Cycling through the allowed moves keeps every action index meaningful for agents
         // that ignore the mask, and leaves the set of reachable moves unchanged.
-        Ok(Self::allowed_actions(p, x).nth((u % n_allowed) as usize))
+        Ok(allowed().nth(u as usize % n_allowed).map(|(v, _)| v as u32))
     }
 
-    fn push_mask(&self, x: u32, out: &mut Vec<i8>) {
-        let start = out.len();
-        out.resize(start + self.max_actions as usize, 0);
-        for u in Self::allowed_actions(&self.product, x) {
-            out[start + u as usize] = 1;
+    /// Recompute the mask of episode `i`'s state; whether it allows any move.
+    fn refresh_mask(&mut self, i: usize) -> bool {
+        let a = self.max_actions as usize;
+        let (p, x) = (&self.product, self.state[i]);
+        let row = &mut self.mask[i * a..(i + 1) * a];
+        let len = p.row(x).1;
+        row.fill(0);
+        if p.mode == ProductMode::Standard {
+            for (u, m) in row[..len].iter_mut().enumerate() {
+                *m = i8::from(p.allowed(x, u as u32));
+            }
+        } else {
+            row[..len].fill(1);
         }
+        row.contains(&1)
     }
 
     fn restart(&mut self, i: usize) {
@@ -114,16 +124,12 @@ impl PyEnvBatch {
             .sample_start(&mut self.rngs[i], self.random_start);
         self.elapsed[i] = 0;
         self.ended[i] = false;
+        self.refresh_mask(i);
     }
 
     /// Step every episode; `taken` are resolved product actions (ignored for restarts).
     fn step_all(&mut self, taken: &[Option<u32>], autoreset: bool) -> Columns {
-        let n = self.state.len();
-        let mut c = Columns {
-            mask: Vec::with_capacity(n * self.max_actions as usize),
-            ..Columns::default()
-        };
-        let standard = self.product.mode == ProductMode::Standard;
+        let mut c = Columns::default();
         for (i, &u) in taken.iter().enumerate() {
             let restart = autoreset && self.ended[i];
             let Some(u) = u.filter(|_| !restart) else {
@@ -143,13 +149,13 @@ impl PyEnvBatch {
                 c.terminated.push(!restart);
                 c.truncated.push(false);
                 c.taken.push(-1);
-                self.push_mask(self.state[i], &mut c.mask);
                 continue;
             };
             let st = self.product.step(self.state[i], u, &mut self.rngs[i]);
             self.state[i] = st.next;
             self.elapsed[i] = self.elapsed[i].saturating_add(1);
-            let terminated = standard && self.product.is_sink(st.next);
+            // Only the standard product has states without allowed moves.
+            let terminated = !self.refresh_mask(i);
             let truncated = !terminated && self.horizon > 0 && self.elapsed[i] >= self.horizon;
             self.ended[i] = terminated || truncated;
             c.next.push(i64::from(st.next));
@@ -161,8 +167,8 @@ impl PyEnvBatch {
             c.terminated.push(terminated);
             c.truncated.push(truncated);
             c.taken.push(i64::from(u));
-            self.push_mask(self.state[i], &mut c.mask);
         }
+        c.mask = self.mask.clone();
         c
     }
 }
@@ -207,6 +213,7 @@ impl PyEnvBatch {
             state: vec![0; num_envs],
             elapsed: vec![0; num_envs],
             ended: vec![false; num_envs],
+            mask: vec![0; num_envs * max_actions.max(1) as usize],
             rngs: (0..num_envs as u64).map(Pcg64Mcg::seed_from_u64).collect(),
             product: p,
         };
@@ -246,12 +253,8 @@ impl PyEnvBatch {
 
     /// Action masks (int8, one row per episode) of the current states.
     fn masks<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i8>> {
-        let mut m = Vec::with_capacity(self.state.len() * self.max_actions as usize);
-        for &x in &self.state {
-            self.push_mask(x, &mut m);
-        }
         let cols = self.max_actions as usize;
-        numpy::ndarray::Array2::from_shape_vec((self.state.len(), cols), m)
+        numpy::ndarray::Array2::from_shape_vec((self.state.len(), cols), self.mask.clone())
             .expect("one row per episode")
             .into_pyarray(py)
     }
@@ -298,7 +301,7 @@ impl PyEnvBatch {
                 taken.push(None);
                 continue;
             }
-            let u = self.resolve(self.state[i], u).map_err(|e| {
+            let u = self.resolve(i, u).map_err(|e| {
                 PyValueError::new_err(if n == 1 {
                     e
                 } else {
