@@ -219,6 +219,11 @@ class MDP:
 class RelaxedProduct:
     """The product MDP of SPEC §6, compiled for learning; immutable."""
 
+    def __copy__(self) -> RelaxedProduct:
+        """The product itself (it is immutable)."""
+    def __deepcopy__(self, memo: Any, /) -> RelaxedProduct:
+        """The product itself (it is immutable)."""
+
     def __new__(
         cls,
         mdp: MDP,
