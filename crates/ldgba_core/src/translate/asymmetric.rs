@@ -173,6 +173,7 @@ impl Builder<'_, '_> {
         }
         let mut out = Vec::new();
         for mask in 0u32..(1 << cands.len()) {
+            self.sk.check_work(self.c)?;
             let ys = pick(&cands, mask);
             if let Some(key) = self.guess(q, &ys)? {
                 out.push(self.sk.acc_state(key)?);
@@ -357,6 +358,7 @@ impl Builder<'_, '_> {
                 i += 1;
                 continue;
             };
+            self.sk.check_work(self.c)?;
             let nb = key.breakpoints.len();
             let mut fs = vec![key.safety];
             for &(cur, next, _) in &key.breakpoints {

@@ -32,6 +32,11 @@ pub struct Bdd {
     or_cache: FxHashMap<(Ref, Ref), Ref>,
     not_cache: FxHashMap<Ref, Ref>,
     ite_cache: FxHashMap<(Ref, Ref, Ref), Ref>,
+    /// Operation calls and nodes walked so far, and the budget on them: the translator's
+    /// measure of work, since its time goes into these (most calls are cache hits). A
+    /// `Cell` so that read-only walks such as `support` count too.
+    ops: std::cell::Cell<u64>,
+    budget: u64,
 }
 
 impl Default for Bdd {
@@ -55,7 +60,26 @@ impl Bdd {
             or_cache: FxHashMap::default(),
             not_cache: FxHashMap::default(),
             ite_cache: FxHashMap::default(),
+            ops: std::cell::Cell::new(0),
+            budget: u64::MAX,
         }
+    }
+
+    /// Limit the number of operation calls; [`Bdd::exhausted`] reports when it is spent.
+    /// Operations still complete after that, so callers decide where to stop.
+    pub fn set_budget(&mut self, budget: u64) {
+        self.budget = budget;
+    }
+
+    #[inline]
+    fn charge(&self, n: u64) {
+        self.ops.set(self.ops.get().saturating_add(n));
+    }
+
+    /// Whether the operation budget is spent.
+    #[inline]
+    pub fn exhausted(&self) -> bool {
+        self.ops.get() > self.budget
     }
 
     /// Top variable of a non-terminal node (`u32::MAX` for terminals).
@@ -113,6 +137,7 @@ impl Bdd {
 
     /// Conjunction.
     pub fn and(&mut self, a: Ref, b: Ref) -> Ref {
+        self.charge(1);
         if a == FALSE || b == FALSE {
             return FALSE;
         }
@@ -138,6 +163,7 @@ impl Bdd {
 
     /// Disjunction.
     pub fn or(&mut self, a: Ref, b: Ref) -> Ref {
+        self.charge(1);
         if a == TRUE || b == TRUE {
             return TRUE;
         }
@@ -163,6 +189,7 @@ impl Bdd {
 
     /// Negation.
     pub fn not(&mut self, a: Ref) -> Ref {
+        self.charge(1);
         if a <= TRUE {
             return 1 - a;
         }
@@ -179,6 +206,7 @@ impl Bdd {
 
     /// If-then-else `(c & t) | (!c & e)`.
     pub fn ite(&mut self, c: Ref, t: Ref, e: Ref) -> Ref {
+        self.charge(1);
         if c == TRUE || t == e {
             return t;
         }
@@ -243,6 +271,7 @@ impl Bdd {
                 continue;
             }
             let n = self.nodes[g as usize];
+            self.charge(1);
             vars.insert(n.var);
             stack.push(n.lo);
             stack.push(n.hi);

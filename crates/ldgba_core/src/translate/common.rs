@@ -52,6 +52,16 @@ impl<K: AccKey> Skeleton<K> {
         }
     }
 
+    /// The state-limit error once the work budget is spent: the number of guesses and
+    /// edges tried is not bounded by the states they create, so states alone do not stop
+    /// a construction that dedups almost all of its work.
+    pub fn check_work(&self, c: &Ctx) -> Result<(), TranslateError> {
+        if c.bdd.exhausted() {
+            return Err(self.limit());
+        }
+        Ok(())
+    }
+
     fn new_state(&mut self, det: bool, key: Option<K>) -> Result<u32, TranslateError> {
         if self.raw.states.len() >= self.max_states {
             return Err(self.limit());
@@ -98,8 +108,10 @@ impl<K: AccKey> Skeleton<K> {
         }
         let mut work: Vec<u32> = formula_of.keys().copied().collect();
         while let Some(i) = work.pop() {
+            self.check_work(c)?;
             let q = formula_of[&i];
             for (guard, residual) in c.split(q) {
+                self.check_work(c)?;
                 let next = c.successor(residual);
                 if next == FALSE {
                     continue;

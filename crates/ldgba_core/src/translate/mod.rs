@@ -29,7 +29,9 @@ pub enum Construction {
 pub struct TranslateOptions {
     /// Construction to use.
     pub construction: Construction,
-    /// Upper bound on explored states; exceeding it is an error.
+    /// Upper bound on explored states; exceeding it is an error. It also bounds the work
+    /// of each construction to [`work_budget`]`(max_states)` BDD operations: running out
+    /// while building is the same error, running out while reducing stops the reductions.
     pub max_states: usize,
     /// Apply language-preserving formula and automaton simplifications.
     pub simplify: bool,
@@ -43,6 +45,22 @@ impl Default for TranslateOptions {
             simplify: true,
         }
     }
+}
+
+/// BDD operations allowed per state of `max_states`: about 17 µs of work per state, so
+/// the default cap of 100 000 states costs at most a few seconds per construction.
+pub const WORK_PER_STATE: u64 = 500;
+
+/// BDD operations any construction may use whatever its state cap: a few times what the
+/// largest formula of the Owl size snapshot needs (8.5 million), so that small caps still
+/// translate small formulas.
+pub const MIN_WORK: u64 = 10_000_000;
+
+/// The BDD operation budget of one construction under a state cap.
+pub fn work_budget(max_states: usize) -> u64 {
+    (max_states as u64)
+        .saturating_mul(WORK_PER_STATE)
+        .saturating_add(MIN_WORK)
 }
 
 /// Why a translation failed.
@@ -133,6 +151,7 @@ pub fn translate_formula(
         // A fresh context per variant keeps each result independent of the others, so
         // the portfolio returns exactly the smallest of them.
         let mut ctx = ctx::Ctx::new(arena, &ap_ids);
+        ctx.bdd.set_budget(work_budget(max));
         let built = match variant {
             Variant::Symmetric { round_robin } => symmetric::build(&mut ctx, g, max, round_robin),
             Variant::Asymmetric { merged } => asymmetric::build(&mut ctx, g, max, merged),
@@ -215,6 +234,55 @@ mod tests {
                 "{construction:?}"
             );
         }
+    }
+
+    /// Nine disjuncts of `G(a | X b)`: the initial part has few states per BDD operation, so
+    /// only the work budget stops it (it used to run for minutes at any state cap).
+    fn wide_disjunction() -> String {
+        let parts: Vec<String> = (0..9).map(|i| format!("G(a{i} | X b{i})")).collect();
+        format!("({}) & GF c", parts.join(" | "))
+    }
+
+    #[test]
+    fn work_budget_turns_a_blow_up_into_the_state_limit_error() {
+        for construction in [
+            Construction::Auto,
+            Construction::Symmetric,
+            Construction::Asymmetric,
+        ] {
+            let opts = TranslateOptions {
+                construction,
+                max_states: 1000,
+                ..TranslateOptions::default()
+            };
+            let r = translate(&wide_disjunction(), &opts);
+            assert_eq!(
+                r.map(|a| a.num_states()),
+                Err(TranslateError::StateLimit { limit: 1000 }),
+                "{construction:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn work_budget_grows_with_the_state_cap_and_has_a_floor() {
+        assert_eq!(work_budget(0), MIN_WORK);
+        assert!(work_budget(100_000) > work_budget(1000));
+        assert_eq!(work_budget(usize::MAX), u64::MAX);
+    }
+
+    #[test]
+    fn auto_falls_back_when_one_construction_hits_the_cap() {
+        let opts = |construction| TranslateOptions {
+            construction,
+            max_states: 3,
+            ..TranslateOptions::default()
+        };
+        let f = "Fa & GFb";
+        assert!(translate(f, &opts(Construction::Symmetric)).is_err());
+        let asym = translate(f, &opts(Construction::Asymmetric)).unwrap();
+        let auto = translate(f, &opts(Construction::Auto)).unwrap();
+        assert_eq!(auto.num_states(), asym.num_states());
     }
 }
 

@@ -10,11 +10,14 @@ use rustc_hash::FxHashMap;
 
 const DEAD: u32 = u32::MAX;
 
-/// Run all reductions until nothing changes.
+/// Run all reductions until nothing changes or the BDD work budget is spent.
+///
+/// Inclusion checks answer "no" once the budget is spent, which only keeps states and
+/// jumps, so a reduction cut short still leaves an automaton of the same language.
 pub fn reduce(raw: &mut Raw, bdd: &mut Bdd) {
     prune_useless(raw);
     clear_transient_marks(raw);
-    loop {
+    while !bdd.exhausted() {
         let before = (raw.states.len(), raw.num_sets, edge_count(raw));
         let mut incl = Inclusion::default();
         subsume_jumps(raw, bdd, &mut incl);
@@ -23,7 +26,9 @@ pub fn reduce(raw: &mut Raw, bdd: &mut Bdd) {
         raw.compact();
         prune_useless(raw);
         reduce_sets(raw);
-        bisimulation(raw, bdd);
+        if !bdd.exhausted() {
+            bisimulation(raw, bdd);
+        }
         raw.compact();
         prune_useless(raw);
         clear_transient_marks(raw);
@@ -127,12 +132,19 @@ impl Inclusion {
         if let Some(&r) = self.memo.get(&(a, b)) {
             return r;
         }
+        if bdd.exhausted() {
+            return false;
+        }
         let mut index: FxHashMap<(u32, u32), usize> = FxHashMap::default();
         let mut nodes = vec![(a, b)];
         index.insert((a, b), 0);
         let mut adj: Vec<Vec<(usize, u64, u64)>> = Vec::new();
         let mut i = 0;
         while i < nodes.len() {
+            if bdd.exhausted() {
+                // Unsettled: nothing is memoised, so later calls also answer "no".
+                return false;
+            }
             let (x, y) = nodes[i];
             i += 1;
             match self.memo.get(&(x, y)) {
@@ -284,6 +296,9 @@ fn drop_delayable_jumps(raw: &mut Raw, bdd: &mut Bdd, incl: &mut Inclusion) {
 }
 
 fn delayable(raw: &Raw, bdd: &mut Bdd, incl: &mut Inclusion, q: u32, p: u32) -> bool {
+    if bdd.exhausted() {
+        return false;
+    }
     for ep in &raw.states[p as usize].edges {
         let mut rest = ep.guard;
         for eq in &raw.states[q as usize].edges {
@@ -356,6 +371,9 @@ fn covers(raw: &Raw, bdd: &mut Bdd, incl: &mut Inclusion, q: u32, p: u32) -> boo
     let mut stack = vec![(q, p)];
     seen.insert((q, p), ());
     while let Some((x, y)) = stack.pop() {
+        if bdd.exhausted() {
+            return false;
+        }
         for &t in &raw.states[x as usize].eps {
             if !incl.check(raw, bdd, t, y) {
                 return false;

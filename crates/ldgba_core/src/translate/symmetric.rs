@@ -85,6 +85,7 @@ impl Builder<'_, '_> {
         for xmask in 0u32..(1 << xc.len()) {
             let xs: Vec<FId> = pick(&xc, xmask);
             'guess: for ymask in 0u32..(1 << yc.len()) {
+                self.sk.check_work(self.c)?;
                 let ys: Vec<FId> = pick(&yc, ymask);
                 let gfalse: Vec<FId> = ycg
                     .iter()
@@ -142,6 +143,7 @@ impl Builder<'_, '_> {
                 i += 1;
                 continue;
             };
+            self.sk.check_work(self.c)?;
             let mut fs = vec![key.safety];
             fs.extend(key.monitors.iter().map(|m| m.0));
             let mut edges = Vec::new();
