@@ -30,6 +30,9 @@ pub enum ProductError {
     /// The MDP is invalid.
     #[error("invalid MDP: {0}")]
     Mdp(String),
+    /// The product's tables do not fit in the memory limit.
+    #[error(transparent)]
+    Memory(#[from] crate::learn::MemoryError),
     /// The product would need too much memory.
     #[error("product too large: {states} states and {actions} state-action pairs exceed the limit of {limit}")]
     TooLarge {
@@ -278,6 +281,13 @@ impl Product {
             (1u32 << aut.num_sets) - 1
         };
         let n_sl = sl_state.len() as u64;
+        // The block tables are the one product allocation that grows with states × automaton
+        // states before the pair cap below can refuse it.
+        let blocks = n_sl.saturating_mul(u64::from(n_q));
+        crate::learn::check_bytes(
+            || format!("the product's {blocks} (state, label, automaton state) blocks"),
+            blocks.saturating_mul(8 + 4),
+        )?;
         let mut block_start = Vec::with_capacity((n_sl * n_q as u64) as usize);
         let mut block_len = Vec::with_capacity((n_sl * n_q as u64) as usize);
         let mut off = 0u64;
