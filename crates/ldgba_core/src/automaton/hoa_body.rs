@@ -1,5 +1,9 @@
 //! The body of a HOA automaton: `State:` blocks with explicit, implicit or state labels,
 //! state- or transition-based marks, and ε-jumps through the `epsilon` AP.
+//!
+//! Handles user input, so nothing here may panic on it: the lints below are denied, tests
+//! excepted.
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use std::collections::HashMap;
 

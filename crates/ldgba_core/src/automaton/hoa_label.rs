@@ -1,6 +1,10 @@
 //! HOA labels as DNF over the file's own AP numbering. Cubes are 128 bits wide so that a file
 //! with 64 ordinary APs plus the reserved `epsilon` AP still fits; `lower` then drops the
 //! `epsilon` bit and yields model guards over at most 64 APs.
+//!
+//! Handles user input, so nothing here may panic on it: the lints below are denied, tests
+//! excepted.
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use std::collections::HashSet;
 
@@ -204,6 +208,7 @@ pub(crate) fn lower(dnf: &[PCube], eps: Option<u32>) -> Lowered {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 

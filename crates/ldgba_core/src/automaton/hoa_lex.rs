@@ -1,5 +1,9 @@
 //! HOA v1 tokens with 1-based positions. The reader pulls tokens one at a time, so text after
 //! `--END--` (the next automaton of a stream) is never tokenized.
+//!
+//! Handles user input, so nothing here may panic on it: the lints below are denied, tests
+//! excepted.
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use super::hoa_read::HoaError;
 
@@ -305,6 +309,7 @@ impl<'a> Lexer<'a> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 

@@ -1,6 +1,10 @@
 //! HOA v1 writer. ε-jumps are either folded away (standard HOA for other tools) or kept as
 //! edges labelled by a reserved AP, the convention of Mungojerrie, so that learners can still
 //! choose when to jump.
+//!
+//! Handles user input, so nothing here may panic on it: the lints below are denied, tests
+//! excepted.
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use std::collections::HashSet;
 use std::fmt::{self, Write as _};
@@ -153,7 +157,9 @@ fn folded_edges(aut: &Automaton) -> Vec<Vec<Edge>> {
             let mut seen: HashSet<(u32, u64, &Guard)> = HashSet::new();
             let mut out: Vec<Edge> = Vec::new();
             let mut queue: Vec<usize> = vec![q];
-            stamp[q] = q;
+            if let Some(st) = stamp.get_mut(q) {
+                *st = q;
+            }
             let mut i = 0;
             while let Some(&p) = queue.get(i) {
                 i += 1;
@@ -182,7 +188,7 @@ fn folded_edges(aut: &Automaton) -> Vec<Vec<Edge>> {
 /// Whether no letter enables two of the edges.
 fn disjoint(edges: &[Edge]) -> bool {
     edges.iter().enumerate().all(|(i, a)| {
-        edges[i + 1..].iter().all(|b| {
+        edges.iter().skip(i + 1).all(|b| {
             a.guard
                 .cubes
                 .iter()
@@ -292,6 +298,7 @@ pub(crate) fn acc_to_string(c: &AccCond) -> String {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)] // tests: a panic is the failure report
 mod tests {
     use super::*;
     use crate::automaton::State;

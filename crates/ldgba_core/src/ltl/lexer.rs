@@ -1,4 +1,8 @@
 //! Tokens of the LTL syntax (SPEC §2) with byte spans into the original text.
+//!
+//! Handles user input, so nothing here may panic on it: the lints below are denied, tests
+//! excepted.
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use std::collections::VecDeque;
 
@@ -275,6 +279,7 @@ impl<'a> Lexer<'a> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 

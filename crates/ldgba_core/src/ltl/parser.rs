@@ -3,6 +3,10 @@
 //! Nothing recurses on the input, so adversarial nesting cannot overflow the stack;
 //! the height of the result is capped because the rest of the crate walks formulas
 //! recursively.
+//!
+//! Handles user input, so nothing here may panic on it: the lints below are denied, tests
+//! excepted.
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use std::collections::HashMap;
 
@@ -292,6 +296,7 @@ impl Parser<'_> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 
