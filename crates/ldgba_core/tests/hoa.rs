@@ -669,3 +669,21 @@ proptest! {
         assert_same(&a, &b, false);
     }
 }
+
+/// Found by the `hoa_read` fuzz target: without an `AP:` header, AP indices in the body
+/// were never checked, so the reader returned guards over APs the automaton did not have
+/// (and its own HOA output did not read back).
+#[test]
+fn labels_without_an_ap_header_are_out_of_range() {
+    let text = "HOA: v1\nAcceptance: 1 Inf(0)\n--BODY--\nState: 0\n[0] 0 {0}\n--END--\n";
+    let e = from_hoa(text).unwrap_err();
+    assert!(
+        e.message
+            .contains("AP index 0 out of range (0 APs declared)"),
+        "{e}"
+    );
+    assert_eq!((e.line, e.column), (5, 2));
+    let ok = "HOA: v1\nAcceptance: 1 Inf(0)\n--BODY--\nState: 0\n[t] 0 {0}\n--END--\n";
+    let a = from_hoa(ok).unwrap();
+    assert!(from_hoa(&to_hoa(&a, EpsilonMode::Keep)).is_ok());
+}

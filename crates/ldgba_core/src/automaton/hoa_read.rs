@@ -2,6 +2,10 @@
 //! Fin/Inf acceptance) and label expressions; `hoa_body` reads the `State:` blocks.
 //! Alternation and complemented sets (`Inf(!x)`) are rejected with an error, and nothing in
 //! the reader may panic or recurse without bound on any input.
+//!
+//! Handles user input, so nothing here may panic on it: the lints below are denied, tests
+//! excepted.
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use std::collections::{HashMap, HashSet};
 
@@ -145,7 +149,9 @@ impl Parser<'_> {
         if self.h.acceptance.is_none() {
             return Err(body.error("missing 'Acceptance:' header"));
         }
-        let n_aps = self.h.aps.as_ref().map_or(0, Vec::len);
+        // No `AP:` header means no APs; recording that makes labels in the body check their
+        // AP indices against it (they were only queued for a check at the end of the header).
+        let n_aps = self.h.aps.get_or_insert_with(Vec::new).len();
         if let Some(&(i, pos)) = self.h.pending_aps.iter().find(|p| p.0 as usize >= n_aps) {
             return Err(pos.error(format!("AP index {i} out of range ({n_aps} APs declared)")));
         }
