@@ -56,6 +56,17 @@ class MdpError(LdgbaError):
 class ProductError(LdgbaError):
     """A product cannot be built: unsuitable automaton, invalid MDP, or too large."""
 
+class MemoryLimitError(LdgbaError):
+    """Q-tables or product arrays would not fit in memory (see ``LDGBA_RL_MAX_MEMORY``)."""
+
+    needed: int
+    """Estimated bytes."""
+    limit: int
+    """The limit in bytes."""
+
+class InternalError(LdgbaError):
+    """A bug in ldgba_rl (a Rust panic); please report it."""
+
 class TrainError(LdgbaError):
     """A hyper-parameter (reward, discount, schedule, episodes, horizon, threads) is invalid."""
 

@@ -6,7 +6,7 @@ use std::convert::Infallible;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use ldgba_core::automaton::HoaError as CoreHoaError;
-use ldgba_core::learn::PolicyFileError as CorePolicyFileError;
+use ldgba_core::learn::{MemoryError as CoreMemoryError, PolicyFileError as CorePolicyFileError};
 use ldgba_core::mdp::MdpError as CoreMdpError;
 use ldgba_core::product::ProductError as CoreProductError;
 use ldgba_core::{ParseError as CoreParseError, TranslateError as CoreTranslateError};
@@ -70,6 +70,18 @@ create_exception!(
 );
 create_exception!(
     ldgba_rl,
+    MemoryLimitError,
+    LdgbaError,
+    "Q-tables or product arrays would not fit in memory; `needed` and `limit` are bytes."
+);
+create_exception!(
+    ldgba_rl,
+    InternalError,
+    LdgbaError,
+    "A bug in ldgba_rl (a Rust panic); the message says where. Please report it."
+);
+create_exception!(
+    ldgba_rl,
     PolicyFileError,
     LdgbaError,
     "A policy file cannot be written or read; `path` is the file."
@@ -92,6 +104,14 @@ pub enum CoreError {
     PolicyFile(CorePolicyFileError),
     /// Invalid training hyper-parameters, as the core's validation explains them.
     Train(String),
+    /// Tables that would not fit in memory.
+    Memory(CoreMemoryError),
+}
+
+impl From<CoreMemoryError> for CoreError {
+    fn from(e: CoreMemoryError) -> Self {
+        CoreError::Memory(e)
+    }
 }
 
 impl From<CoreMdpError> for CoreError {
@@ -162,6 +182,12 @@ impl From<CoreError> for PyErr {
             CoreError::Mdp(m) => mdp_error(py, m),
             CoreError::Product(CoreProductError::Reward(r)) => {
                 TrainError::new_err(format!("invalid reward parameters: {r}"))
+            }
+            CoreError::Product(CoreProductError::Memory(m)) | CoreError::Memory(m) => {
+                with_attrs(py, MemoryLimitError::new_err(m.to_string()), |v| {
+                    v.setattr("needed", m.needed)?;
+                    v.setattr("limit", m.limit)
+                })
             }
             CoreError::Product(p) => ProductError::new_err(p.to_string()),
             CoreError::PolicyFile(f) => {
@@ -259,12 +285,16 @@ where
 }
 
 fn internal_error(what: &str, payload: &(dyn Any + Send)) -> PyErr {
+    InternalError::new_err(panic_message(what, payload))
+}
+
+/// The one-line message of a caught panic: where, the panic text, and that it is our bug.
+pub fn panic_message(what: &str, payload: &(dyn Any + Send)) -> String {
     let detail = payload
         .downcast_ref::<&str>()
         .map(|s| s.to_string())
         .or_else(|| payload.downcast_ref::<String>().cloned())
         .unwrap_or_else(|| "unknown panic".to_string());
-    LdgbaError::new_err(format!(
-        "internal error in {what}: {detail} (this is a bug in ldgba_rl; please report it)"
-    ))
+    let detail = detail.lines().next().unwrap_or_default();
+    format!("internal error in {what}: {detail} (this is a bug in ldgba_rl; please report it)")
 }

@@ -39,5 +39,10 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ProductError", py.get_type::<errors::ProductError>())?;
     m.add("TrainError", py.get_type::<errors::TrainError>())?;
     m.add("PolicyFileError", py.get_type::<errors::PolicyFileError>())?;
+    m.add(
+        "MemoryLimitError",
+        py.get_type::<errors::MemoryLimitError>(),
+    )?;
+    m.add("InternalError", py.get_type::<errors::InternalError>())?;
     Ok(())
 }

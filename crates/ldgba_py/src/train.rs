@@ -1,7 +1,7 @@
 //! `Trainer` and `TrainerGroup`: Q-learning runs that Python advances chunk by chunk, each
 //! chunk with the GIL released, checking for Ctrl-C in between.
 
-use ldgba_core::learn::{run_parallel, EpisodeStats, Policy, Trainer};
+use ldgba_core::learn::{check_training_memory, run_parallel, EpisodeStats, Policy, Trainer};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -85,6 +85,7 @@ impl PyTrainer {
             zero_cost_exploration,
         };
         let cfg = hyper.config(self::seed(seed)?)?;
+        check_training_memory(product.core(), 1).map_err(CoreError::Memory)?;
         let inner = Trainer::new(product.core().clone(), cfg).map_err(CoreError::Train)?;
         Ok(PyTrainer { inner })
     }
@@ -199,6 +200,7 @@ impl PyTrainerGroup {
             random_start,
             zero_cost_exploration,
         };
+        check_training_memory(product.core(), seeds.len()).map_err(CoreError::Memory)?;
         let inner = seeds
             .into_iter()
             .map(|s| {
