@@ -7,6 +7,7 @@ pub mod io;
 pub mod learn;
 pub mod ltl;
 pub mod mdp;
+pub mod panic_guard;
 pub mod product;
 pub mod translate;
 

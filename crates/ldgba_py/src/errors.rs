@@ -1,9 +1,7 @@
 //! The exception tree of `ldgba_rl`, the one mapping from core errors, and the helper that
 //! runs core code with the GIL released.
 
-use std::any::Any;
 use std::convert::Infallible;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use ldgba_core::automaton::HoaError as CoreHoaError;
 use ldgba_core::learn::{MemoryError as CoreMemoryError, PolicyFileError as CorePolicyFileError};
@@ -262,15 +260,16 @@ fn with_attrs(
     }
 }
 
-/// Run core code with the GIL released, turning a panic into `LdgbaError` instead of letting
+/// Run core code with the GIL released, turning a panic into `InternalError` (an
+/// `LdgbaError`; the message comes from `ldgba_core::panic_guard`) instead of letting
 /// `PanicException` (a `BaseException`) escape `except Exception`.
 pub fn detached<T, F>(py: Python<'_>, what: &str, f: F) -> PyResult<T>
 where
     T: Send,
     F: FnOnce() -> T + Send,
 {
-    py.detach(|| catch_unwind(AssertUnwindSafe(f)))
-        .map_err(|payload| internal_error(what, payload.as_ref()))
+    py.detach(|| ldgba_core::panic_guard::catch(what, f))
+        .map_err(InternalError::new_err)
 }
 
 /// [`detached`] for fallible core calls, mapping the core error to its exception.
@@ -282,19 +281,4 @@ where
     F: FnOnce() -> Result<T, E> + Send,
 {
     detached(py, what, f)?.map_err(|e| CoreError::from(e).into())
-}
-
-fn internal_error(what: &str, payload: &(dyn Any + Send)) -> PyErr {
-    InternalError::new_err(panic_message(what, payload))
-}
-
-/// The one-line message of a caught panic: where, the panic text, and that it is our bug.
-pub fn panic_message(what: &str, payload: &(dyn Any + Send)) -> String {
-    let detail = payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".to_string());
-    let detail = detail.lines().next().unwrap_or_default();
-    format!("internal error in {what}: {detail} (this is a bug in ldgba_rl; please report it)")
 }
