@@ -1,14 +1,12 @@
 //! The exception tree of `ldgba_rl`, the one mapping from core errors, and the helper that
 //! runs core code with the GIL released.
 
-use std::any::Any;
 use std::convert::Infallible;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use ldgba_core::analysis::AnalysisError as CoreAnalysisError;
 use ldgba_core::automaton::HoaError as CoreHoaError;
 use ldgba_core::baselines::BaselineError as CoreBaselineError;
-use ldgba_core::learn::PolicyFileError as CorePolicyFileError;
+use ldgba_core::learn::{MemoryError as CoreMemoryError, PolicyFileError as CorePolicyFileError};
 use ldgba_core::mdp::MdpError as CoreMdpError;
 use ldgba_core::product::ProductError as CoreProductError;
 use ldgba_core::{ParseError as CoreParseError, TranslateError as CoreTranslateError};
@@ -78,6 +76,18 @@ create_exception!(
 );
 create_exception!(
     ldgba_rl,
+    MemoryLimitError,
+    LdgbaError,
+    "Q-tables or product arrays would not fit in memory; `needed` and `limit` are bytes."
+);
+create_exception!(
+    ldgba_rl,
+    InternalError,
+    LdgbaError,
+    "A bug in ldgba_rl (a Rust panic); the message says where. Please report it."
+);
+create_exception!(
+    ldgba_rl,
     PolicyFileError,
     LdgbaError,
     "A policy file cannot be written or read; `path` is the file."
@@ -104,6 +114,14 @@ pub enum CoreError {
     Analysis(CoreAnalysisError),
     /// A baseline automaton that cannot be built.
     Baseline(CoreBaselineError),
+    /// Tables that would not fit in memory.
+    Memory(CoreMemoryError),
+}
+
+impl From<CoreMemoryError> for CoreError {
+    fn from(e: CoreMemoryError) -> Self {
+        CoreError::Memory(e)
+    }
 }
 
 impl From<CoreBaselineError> for CoreError {
@@ -189,6 +207,12 @@ impl From<CoreError> for PyErr {
             CoreError::Mdp(m) => mdp_error(py, m),
             CoreError::Product(CoreProductError::Reward(r)) => {
                 TrainError::new_err(format!("invalid reward parameters: {r}"))
+            }
+            CoreError::Product(CoreProductError::Memory(m)) | CoreError::Memory(m) => {
+                with_attrs(py, MemoryLimitError::new_err(m.to_string()), |v| {
+                    v.setattr("needed", m.needed)?;
+                    v.setattr("limit", m.limit)
+                })
             }
             CoreError::Product(p) => ProductError::new_err(p.to_string()),
             CoreError::PolicyFile(f) => {
@@ -278,15 +302,16 @@ fn with_attrs(
     }
 }
 
-/// Run core code with the GIL released, turning a panic into `LdgbaError` instead of letting
+/// Run core code with the GIL released, turning a panic into `InternalError` (an
+/// `LdgbaError`; the message comes from `ldgba_core::panic_guard`) instead of letting
 /// `PanicException` (a `BaseException`) escape `except Exception`.
 pub fn detached<T, F>(py: Python<'_>, what: &str, f: F) -> PyResult<T>
 where
     T: Send,
     F: FnOnce() -> T + Send,
 {
-    py.detach(|| catch_unwind(AssertUnwindSafe(f)))
-        .map_err(|payload| internal_error(what, payload.as_ref()))
+    py.detach(|| ldgba_core::panic_guard::catch(what, f))
+        .map_err(InternalError::new_err)
 }
 
 /// [`detached`] for fallible core calls, mapping the core error to its exception.
@@ -298,15 +323,4 @@ where
     F: FnOnce() -> Result<T, E> + Send,
 {
     detached(py, what, f)?.map_err(|e| CoreError::from(e).into())
-}
-
-fn internal_error(what: &str, payload: &(dyn Any + Send)) -> PyErr {
-    let detail = payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".to_string());
-    LdgbaError::new_err(format!(
-        "internal error in {what}: {detail} (this is a bug in ldgba_rl; please report it)"
-    ))
 }

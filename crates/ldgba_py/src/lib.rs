@@ -53,5 +53,10 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("TrainError", py.get_type::<errors::TrainError>())?;
     m.add("AnalysisError", py.get_type::<errors::AnalysisError>())?;
     m.add("PolicyFileError", py.get_type::<errors::PolicyFileError>())?;
+    m.add(
+        "MemoryLimitError",
+        py.get_type::<errors::MemoryLimitError>(),
+    )?;
+    m.add("InternalError", py.get_type::<errors::InternalError>())?;
     Ok(())
 }
