@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+LCRL_BENCH_TASK: str
 
 _Letter: TypeAlias = Iterable[str]
 """A letter of 2^AP: the names of the APs that are true (not a bare ``str``)."""
@@ -377,3 +378,9 @@ class Policy:
         """AP names of a real label."""
     def step_labels(self, rollout: Mapping[str, Any]) -> list[list[str]]:
         """AP names of the real label at every step of a rollout."""
+
+def lcrl_bench_grid(size: int, slip: float = 0.1) -> MDP:
+    """The LCRL-compatible slippery benchmark grid; raises ``MdpError`` for size < 3."""
+
+def evaluate_policy(policy: Policy) -> dict[str, float]:
+    """Exact figures of a policy: ``p_exact``, ``p_accept``, violation, value, chain size."""

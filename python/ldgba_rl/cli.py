@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import NoReturn, TextIO
 
 from ldgba_rl import Automaton, LdgbaError, __version__
-from ldgba_rl import learn_cli
+from ldgba_rl import bench_cli, learn_cli
 
 PROG = "ldgba-rl"
 EXIT_USAGE = 2
@@ -89,6 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_translate(sub)
     learn_cli.add_train(sub, _positive_int)
     learn_cli.add_demo(sub, _positive_int)
+    bench_cli.add_bench(sub, _positive_int)
     return parser
 
 

@@ -4,6 +4,7 @@
 //! namespace on top of it.
 
 mod automaton;
+mod bench;
 mod errors;
 mod formula;
 mod mdp;
@@ -22,6 +23,9 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(formula::parse_ltl, m)?)?;
     m.add_function(wrap_pyfunction!(schedule::normalize_schedule, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::lcrl_bench_grid, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::evaluate_policy, m)?)?;
+    m.add("LCRL_BENCH_TASK", ldgba_core::mdp::LCRL_BENCH_TASK)?;
     m.add_class::<formula::PyFormula>()?;
     m.add_class::<automaton::PyAutomaton>()?;
     m.add_class::<mdp::PyMdp>()?;

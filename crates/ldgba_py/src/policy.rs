@@ -22,6 +22,11 @@ impl PyPolicy {
     pub fn from_core(inner: Policy) -> Self {
         PyPolicy { inner }
     }
+
+    /// The core policy, for analysis bindings.
+    pub fn core(&self) -> &Policy {
+        &self.inner
+    }
 }
 
 #[pymethods]
