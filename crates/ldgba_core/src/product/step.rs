@@ -42,13 +42,15 @@ pub enum ActionKind {
     },
 }
 
+/// Index of the bucket of the cumulative array `cum` (last entry ∞) that `r` falls in.
+///
+/// Counts the entries at or below `r` instead of scanning to the first one above it: the
+/// same index (the array increases), but no branch depends on the random draw, so sampling
+/// causes no branch mispredictions.
 #[inline]
-fn sample(cum: &[f64], r: f64) -> usize {
-    let mut i = 0;
-    while i + 1 < cum.len() && cum[i] <= r {
-        i += 1;
-    }
-    i
+pub(crate) fn sample(cum: &[f64], r: f64) -> usize {
+    let head = &cum[..cum.len().saturating_sub(1)];
+    head.iter().map(|&c| (c <= r) as usize).sum()
 }
 
 impl Product {
@@ -459,5 +461,61 @@ fn prob_of(cum: &[f64], start: usize, i: usize) -> f64 {
         1.0 - prev
     } else {
         cur - prev
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sample;
+    use proptest::prelude::*;
+
+    /// The scan this sampler replaced, as the reference.
+    fn scan(cum: &[f64], r: f64) -> usize {
+        let mut i = 0;
+        while i + 1 < cum.len() && cum[i] <= r {
+            i += 1;
+        }
+        i
+    }
+
+    fn cumulative(w: &[f64]) -> Vec<f64> {
+        let total: f64 = w.iter().sum();
+        let mut acc = 0.0;
+        let mut out: Vec<f64> = w
+            .iter()
+            .map(|x| {
+                acc += x / total;
+                acc
+            })
+            .collect();
+        *out.last_mut().unwrap() = f64::INFINITY;
+        out
+    }
+
+    #[test]
+    fn buckets_of_the_slippery_move() {
+        let cum = cumulative(&[0.02, 0.92, 0.02, 0.02, 0.02]);
+        assert_eq!(sample(&cum, 0.0), 0);
+        assert_eq!(sample(&cum, 0.0199), 0);
+        assert_eq!(sample(&cum, 0.5), 1);
+        assert_eq!(sample(&cum, 0.95), 2);
+        assert_eq!(sample(&cum, 0.999_999), 4);
+        assert_eq!(sample(&[f64::INFINITY], 0.7), 0);
+    }
+
+    proptest! {
+        #[test]
+        fn same_index_as_the_scan(
+            w in prop::collection::vec(0.0f64..10.0, 1..12),
+            r in 0.0f64..1.0,
+        ) {
+            prop_assume!(w.iter().sum::<f64>() > 1e-6);
+            let cum = cumulative(&w);
+            let i = sample(&cum, r);
+            prop_assert_eq!(i, scan(&cum, r));
+            prop_assert!(i < w.len());
+            // A bucket of probability 0 is never drawn (except the catch-all last one).
+            prop_assert!(w[i] > 0.0 || i + 1 == w.len());
+        }
     }
 }
