@@ -14,9 +14,12 @@ accepting frontier and the set just earned, so its Q-table (indexed by MDP state
 automaton state) is Markov too; its own frontier then follows the one in the state exactly.
 Each learner runs in its own process, so peak memory is its own.
 
-Quality: our exact ``p_exact`` of the greedy policy (exact analysis of the product), and for
-both the completed frontier rounds per episode-length rollout of the greedy policy, counted
-until the first visit of ``unsafe`` (where LCRL's automaton stops), averaged over rollouts.
+Quality: our exact figures of the greedy policy (exact analysis of the product): ``p_exact``,
+``p_accept`` and the long-run violation rate; and for both the completed frontier rounds per
+episode-length rollout of the greedy policy, counted until the first visit of ``unsafe``
+(where LCRL's automaton stops), averaged over rollouts. With slip > 0 every policy that tours
+the bases eventually slips into the unsafe block, so ``p_exact`` (zero cost forever) is 0 for
+all policies here; the violation rate says how rarely that happens.
 """
 
 from __future__ import annotations
@@ -137,10 +140,11 @@ def lcrl_worker(n: int, episodes: int, horizon: int, slip: float, seed: int) -> 
 
 def ours_worker(n: int, episodes: int, horizon: int, slip: float, seed: int) -> dict[str, Any]:
     """Train ldgba-rl with its defaults, evaluate the greedy policy exactly, roll it out."""
-    from ldgba_rl import Automaton, RelaxedProduct, train
-    from ldgba_rl._ldgba import LCRL_BENCH_TASK, evaluate_policy, lcrl_bench_grid
+    from ldgba_rl import train
+    from ldgba_rl._ldgba import evaluate_policy
+    from ldgba_rl.bench_cli import bench_product
 
-    product = RelaxedProduct(lcrl_bench_grid(n, slip), Automaton.from_ltl(LCRL_BENCH_TASK))
+    product = bench_product(n, slip)
     result = train(product, episodes=episodes, horizon=horizon, seed=seed, progress=False)
     exact = evaluate_policy(result.policy)
     rounds = []
@@ -155,6 +159,8 @@ def ours_worker(n: int, episodes: int, horizon: int, slip: float, seed: int) -> 
         "peak_rss_mb": peak_rss_mb(),
         "rounds": sum(rounds) / len(rounds),
         "p_exact": exact["p_exact"],
+        "p_accept": exact["p_accept"],
+        "violation_rate": exact["violation_rate"],
         "product_states": product.num_states,
         "pairs": len(result.q),
     }
@@ -208,7 +214,7 @@ def main() -> None:
     python = lcrl_python(args.lcrl_venv)
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     head = ("size", "ep×H", "LCRL steps/s", "ours steps/s", "ratio", "LCRL MiB", "ours MiB",
-            "LCRL rounds", "ours rounds", "ours p_exact")
+            "LCRL rounds", "ours rounds", "ours p_exact", "ours p_accept", "ours viol/step")
     print(" | ".join(head))
     rows = []
     for n in (int(s) for s in args.sizes.split(",")):
@@ -218,7 +224,8 @@ def main() -> None:
         row = (f"{n}×{n}", f"{ours['episodes']}×{ours['horizon']}", f"{rate_l:,.0f}",
                f"{rate_o:,.0f}", f"{rate_o / rate_l:,.0f}×", f"{lcrl['peak_rss_mb']:.1f}",
                f"{ours['peak_rss_mb']:.1f}", f"{lcrl['rounds']:.2f}", f"{ours['rounds']:.2f}",
-               f"{ours['p_exact']:.4f}")
+               f"{ours['p_exact']:.4f}", f"{ours['p_accept']:.4f}",
+               f"{ours['violation_rate']:.2e}")
         print(" | ".join(row), flush=True)
         rows.append({"size": n, "lcrl": lcrl, "ours": ours})
     print(f"load average after: {os.getloadavg()[0]:.2f}")

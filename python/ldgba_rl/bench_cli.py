@@ -3,7 +3,8 @@
 Prints one JSON line ``{"steps", "seconds", "steps_per_second", "threads", "peak_rss_mb"}``.
 ``--threads T`` trains T independent seeds (``seed`` … ``seed + T - 1``) at once, so the
 figure is the total throughput of T runs; ``seconds`` is the wall time of the training loop
-only (building the grid, the automaton and the product is not timed).
+only (building the grid, the automaton and the product is not timed). The product uses
+β = :data:`BENCH_BETA` and otherwise the default reward and schedules.
 """
 
 from __future__ import annotations
@@ -18,6 +19,10 @@ from typing import Any, TextIO
 
 from ldgba_rl import Automaton, LdgbaError, RelaxedProduct, train_many
 from ldgba_rl._ldgba import LCRL_BENCH_TASK, lcrl_bench_grid
+
+BENCH_BETA = 10.0
+"""Violation weight of the benchmark: high enough that faking a base never pays (at β = 1
+the learned policies trade violations for earnings on this grid)."""
 
 
 def _probability(text: str) -> float:
@@ -65,11 +70,17 @@ def peak_rss_mb() -> float:
     return peak / (1024 * 1024) if sys.platform == "darwin" else peak / 1024
 
 
+def bench_product(size: int, slip: float) -> RelaxedProduct:
+    """The benchmark's relaxed product: the grid, its task and β = ``BENCH_BETA``."""
+    aut = Automaton.from_ltl(LCRL_BENCH_TASK)
+    return RelaxedProduct(lcrl_bench_grid(size, slip), aut, beta=BENCH_BETA)
+
+
 def bench_lcrl_grid(
     size: int, episodes: int, horizon: int, slip: float, seed: int, threads: int
 ) -> dict[str, Any]:
     """Train ``threads`` seeds on the grid and return the throughput figures."""
-    product = RelaxedProduct(lcrl_bench_grid(size, slip), Automaton.from_ltl(LCRL_BENCH_TASK))
+    product = bench_product(size, slip)
     seeds = [seed + i for i in range(threads)]
     results = train_many(
         product,

@@ -261,30 +261,29 @@ impl Trainer {
 
 /// Greedy action with ties broken uniformly at random.
 ///
-/// One random draw per call, not one per tie: early in training whole rows tie at 0 and
-/// the trainer rescans a row whenever its best action gets worse, so this is hot.
+/// One random draw per call with ties, not one per tie: early in training whole rows tie at
+/// 0 and the trainer rescans a row whenever its best action gets worse, so this is hot.
 #[inline]
 pub(crate) fn argmax<R: Rng>(p: &Product, x: u32, row: &[f64], standard: bool, rng: &mut R) -> u32 {
     let allowed = |u: usize| !standard || p.allowed(x, u as u32);
-    let best = if standard {
-        (0..row.len())
-            .filter(|&u| allowed(u))
-            .map(|u| row[u])
-            .fold(f64::NEG_INFINITY, f64::max)
-    } else {
-        // Branch-free and vectorizable: no filter in the relaxed products.
-        row.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-    };
-    let is_best = |(u, &v): &(usize, &f64)| v == best && allowed(*u);
-    let ties = row.iter().enumerate().filter(is_best).count() as u32;
-    let k = if ties > 1 {
-        rng.random_range(0..ties)
-    } else {
-        0
-    };
-    row.iter()
-        .enumerate()
-        .filter(is_best)
-        .nth(k as usize)
-        .map_or(0, |(u, _)| u as u32)
+    let (mut best, mut arg, mut ties) = (f64::NEG_INFINITY, 0usize, 0u32);
+    for (u, &v) in row.iter().enumerate() {
+        if !allowed(u) {
+            continue;
+        }
+        if v > best {
+            (best, arg, ties) = (v, u, 1);
+        } else if v == best {
+            ties += 1;
+        }
+    }
+    if ties > 1 {
+        // The k-th tie in index order, k uniform: the second pass runs only when rows tie.
+        let k = rng.random_range(0..ties) as usize;
+        arg = (0..row.len())
+            .filter(|&u| row[u] == best && allowed(u))
+            .nth(k)
+            .unwrap_or(arg);
+    }
+    arg as u32
 }
