@@ -37,8 +37,8 @@ from pathlib import Path
 from typing import Any
 
 LCRL_VERSION = "0.0.9.2"
-BUDGETS = {5: (1000, 100), 25: (1000, 500), 40: (1000, 1000)}
-"""Episodes and episode length per grid side: LCRL finishes all three in about a minute."""
+BUDGETS = {5: (5000, 100), 25: (1000, 500), 40: (1000, 1000)}
+"""Episodes and episode length per grid side: LCRL needs about three minutes for all three."""
 ROLLOUTS = 20
 BASES = ("base1", "base2", "base3")
 
@@ -146,7 +146,7 @@ def ours_worker(n: int, episodes: int, horizon: int, slip: float, seed: int) -> 
 
     product = bench_product(n, slip)
     result = train(product, episodes=episodes, horizon=horizon, seed=seed, progress=False)
-    exact = evaluate_policy(result.policy)
+    exact = evaluate_policy(result.policy, tolerance=1e-9, max_sweeps=200_000)
     rounds = []
     for k in range(ROLLOUTS):
         roll = result.policy.rollout(horizon, seed=seed + k)
@@ -186,6 +186,7 @@ def lcrl_python(venv: Path) -> Path:
 
 
 def run_worker(python: Path | str, which: str, n: int, args: argparse.Namespace) -> dict[str, Any]:
+    """Run one learner on one grid in its own process (so its peak memory is its own)."""
     episodes, horizon = BUDGETS.get(n, (1000, 10 * n))
     cmd = [str(python), __file__, "--worker", which, "--size", str(n),
            "--episodes", str(episodes), "--horizon", str(horizon),
@@ -195,6 +196,7 @@ def run_worker(python: Path | str, which: str, n: int, args: argparse.Namespace)
 
 
 def main() -> None:
+    """Install LCRL if needed, run both learners per size, print the table and raw JSON."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="5,25,40")
     parser.add_argument("--slip", type=float, default=0.1)

@@ -382,5 +382,7 @@ class Policy:
 def lcrl_bench_grid(size: int, slip: float = 0.1) -> MDP:
     """The LCRL-compatible slippery benchmark grid; raises ``MdpError`` for size < 3."""
 
-def evaluate_policy(policy: Policy) -> dict[str, float]:
+def evaluate_policy(
+    policy: Policy, tolerance: float = 1e-14, max_sweeps: int = 2_000_000
+) -> dict[str, float]:
     """Exact figures of a policy: ``p_exact``, ``p_accept``, violation, value, chain size."""

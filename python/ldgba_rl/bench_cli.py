@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import resource
 import sys
 from collections.abc import Callable
 from typing import Any, TextIO
@@ -65,7 +64,12 @@ def add_bench(sub: Any, positive_int: Callable[[str], int]) -> None:
 
 
 def peak_rss_mb() -> float:
-    """Peak resident memory of this process in MiB (Linux reports KiB, macOS bytes)."""
+    """Peak resident memory of this process in MiB (Linux reports KiB, macOS bytes; 0 where
+    the `resource` module does not exist, as on Windows)."""
+    try:
+        import resource
+    except ImportError:
+        return 0.0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return peak / (1024 * 1024) if sys.platform == "darwin" else peak / 1024
 

@@ -1,6 +1,6 @@
 //! Benchmark fixtures and exact policy figures for `ldgba-rl bench` and `benches/`.
 
-use ldgba_core::analysis::evaluate;
+use ldgba_core::analysis::{evaluate_with, EvalOptions};
 use ldgba_core::mdp;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -22,10 +22,23 @@ pub fn lcrl_bench_grid(py: Python<'_>, size: usize, slip: f64) -> PyResult<PyMdp
 
 /// Exact figures of a policy from its product's start distribution: `p_exact`, `p_accept`,
 /// `violation_rate`, `discounted_violation`, `value` and `states` (of the induced chain).
+/// Iterative solves stop at `tolerance` or after `max_sweeps` sweeps per component (large
+/// chains with rare exits converge slowly at the core's default 1e-14).
 #[pyfunction]
-pub fn evaluate_policy<'py>(py: Python<'py>, policy: &PyPolicy) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (policy, tolerance=1e-14, max_sweeps=2_000_000))]
+pub fn evaluate_policy<'py>(
+    py: Python<'py>,
+    policy: &PyPolicy,
+    tolerance: f64,
+    max_sweeps: usize,
+) -> PyResult<Bound<'py, PyDict>> {
     let inner = policy.core();
-    let ev = detached(py, "evaluate_policy", move || evaluate(inner))?
+    let opts = EvalOptions {
+        tolerance,
+        max_sweeps,
+        ..EvalOptions::default()
+    };
+    let ev = detached(py, "evaluate_policy", move || evaluate_with(inner, &opts))?
         .map_err(|e| LdgbaError::new_err(e.to_string()))?;
     let d = PyDict::new(py);
     d.set_item("p_exact", ev.p_exact)?;
@@ -34,5 +47,6 @@ pub fn evaluate_policy<'py>(py: Python<'py>, policy: &PyPolicy) -> PyResult<Boun
     d.set_item("discounted_violation", ev.discounted_violation)?;
     d.set_item("value", ev.value)?;
     d.set_item("states", ev.states)?;
+    d.set_item("residual", ev.residual)?;
     Ok(d)
 }

@@ -200,25 +200,30 @@ impl Trainer {
         let eps = self.cfg.exploration.at(self.episode, self.cfg.episodes);
         let zero = self.cfg.zero_cost_exploration;
         let standard = p.mode == ProductMode::Standard;
-        let (mut sl, mut q, mut fr) = p.sample_start_parts(&mut self.rng, self.cfg.random_start);
+        // The random stream and the step count live in locals during the episode: written
+        // through `self` on every step, they would sit in cache lines shared with the
+        // neighbouring trainer of `run_parallel`'s slice (false sharing between threads).
+        let mut rng = self.rng.clone();
+        let mut steps = 0u64;
+        let (mut sl, mut q, mut fr) = p.sample_start_parts(&mut rng, self.cfg.random_start);
         let (mut x, mut off, mut len) = p.locate(sl, q, fr);
         let (mut ret, mut acc, mut viol, mut rounds) = (0.0, 0u32, 0.0, 0u32);
         for _ in 0..self.cfg.horizon {
             if len == 0 || (standard && p.free_count(sl, q) == 0) {
                 break;
             }
-            let u = if self.rng.random::<f64>() < eps {
-                let free = standard || (zero > 0.0 && self.rng.random::<f64>() < zero);
+            let u = if rng.random::<f64>() < eps {
+                let free = standard || (zero > 0.0 && rng.random::<f64>() < zero);
                 let nf = if free { p.free_count(sl, q) } else { 0 };
                 if nf > 0 {
-                    p.free_action(sl, q, self.rng.random_range(0..nf))
+                    p.free_action(sl, q, rng.random_range(0..nf))
                 } else {
-                    self.rng.random_range(0..len)
+                    rng.random_range(0..len)
                 }
             } else {
                 self.amax[x as usize]
             };
-            let mv = p.transition(sl, q, fr, u, &mut self.rng);
+            let mv = p.transition(sl, q, fr, u, &mut rng);
             let (x2, off2, len2) = p.locate(mv.sl, mv.q, mv.frontier);
             // Sinks are never updated, so their cached value stays 0.
             let next_value = self.vmax[x2 as usize];
@@ -239,7 +244,7 @@ impl Trainer {
             } else if self.amax[xi] == u {
                 // The best action got worse: find the new best (ties at random).
                 let row = &self.q[off..off + len as usize];
-                let b = argmax(p, x, row, standard, &mut self.rng);
+                let b = argmax(p, x, row, standard, &mut rng);
                 self.amax[xi] = b;
                 self.vmax[xi] = row[b as usize];
             }
@@ -247,10 +252,12 @@ impl Trainer {
             acc += mv.earned as u32;
             viol += mv.cost as f64;
             rounds += mv.round as u32;
-            self.steps += 1;
+            steps += 1;
             (sl, q, fr) = (mv.sl, mv.q, mv.frontier);
             (x, off, len) = (x2, off2, len2);
         }
+        self.rng = rng;
+        self.steps += steps;
         self.stats.ret.push(ret);
         self.stats.accepting.push(acc);
         self.stats.violation.push(viol);
