@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+LCRL_BENCH_TASK: str
 
 _Letter: TypeAlias = Iterable[str]
 """A letter of 2^AP: the names of the APs that are true (not a bare ``str``)."""
@@ -537,7 +538,12 @@ def feasibility(
     """max Pr(φ) over all policies (maximal end components, interval iteration)."""
 
 def evaluate(
-    product: RelaxedProduct, policy: Policy, *, tolerance: float = 1e-14, max_states: int = ...
+    product: RelaxedProduct,
+    policy: Policy,
+    *,
+    tolerance: float = 1e-14,
+    max_states: int = ...,
+    max_sweeps: int = 2000000,
 ) -> Evaluation:
     """Exact evaluation of ``policy`` on ``product``."""
 
@@ -563,3 +569,6 @@ def export_product(
     product: RelaxedProduct, format: Literal["drn", "prism"] = "drn", *, max_states: int = ...
 ) -> dict[str, Any]:
     """The reachable product with reward and cost models, for Storm."""
+
+def lcrl_bench_grid(size: int, slip: float = 0.1) -> MDP:
+    """The LCRL-compatible slippery benchmark grid; raises ``MdpError`` for size < 3."""

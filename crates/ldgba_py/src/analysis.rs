@@ -259,21 +259,26 @@ pub fn feasibility(
 
 /// Exact evaluation of a policy on `product`: induced chain, BSCCs, probabilities, costs.
 #[pyfunction]
-#[pyo3(signature = (product, policy, *, tolerance=1e-14, max_states=DEFAULT_MAX_STATES))]
+#[pyo3(signature = (
+    product, policy, *, tolerance=1e-14, max_states=DEFAULT_MAX_STATES, max_sweeps=2_000_000
+))]
 pub fn evaluate(
     py: Python<'_>,
     product: &PyProduct,
     policy: &PyPolicy,
     tolerance: f64,
     max_states: usize,
+    max_sweeps: usize,
 ) -> PyResult<PyEvaluation> {
     let policy = policy.core();
     same_product(product, policy)?;
     check_tolerance(tolerance)?;
+    // Large chains with rare exits converge slowly at 1e-14: `max_sweeps` bounds the work
+    // per component (`residual` then says how far the solve got).
     let opts = EvalOptions {
         max_states,
         tolerance,
-        ..EvalOptions::default()
+        max_sweeps,
     };
     let inner = core_call(py, "evaluate", move || {
         analysis::evaluate_with(policy, &opts)

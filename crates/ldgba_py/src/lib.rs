@@ -5,6 +5,7 @@
 
 mod analysis;
 mod automaton;
+mod bench;
 mod env;
 mod errors;
 mod formula;
@@ -24,6 +25,8 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(formula::parse_ltl, m)?)?;
     m.add_function(wrap_pyfunction!(schedule::normalize_schedule, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::lcrl_bench_grid, m)?)?;
+    m.add("LCRL_BENCH_TASK", ldgba_core::mdp::LCRL_BENCH_TASK)?;
     m.add_class::<formula::PyFormula>()?;
     m.add_class::<automaton::PyAutomaton>()?;
     m.add_class::<mdp::PyMdp>()?;
