@@ -77,6 +77,12 @@ class AnalysisError(LdgbaError):
     limit: int
     """The state cap, when that was hit."""
 
+class CheckpointError(LdgbaError):
+    """A checkpoint cannot be written or read."""
+
+    path: str
+    """The file."""
+
 class PolicyFileError(LdgbaError):
     """A policy file cannot be written or read."""
 
@@ -314,6 +320,11 @@ class Trainer:
         random_start: bool = True,
         zero_cost_exploration: float = 0.5,
     ) -> Trainer: ...
+    def save_checkpoint(self, path: _Path) -> None:
+        """Write the run's complete state atomically; raises ``CheckpointError``."""
+    @staticmethod
+    def load_checkpoint(path: _Path) -> Trainer:
+        """Resume a run from a checkpoint file; raises ``CheckpointError``."""
     def run(self, n: int) -> int:
         """Run up to ``n`` more episodes with the GIL released; returns how many ran."""
     @property

@@ -56,6 +56,14 @@ def add_train(sub: Any, positive_int: Callable[[str], int]) -> None:
     p.add_argument("--out", metavar="DIR", help="run folder (default runs/<scenario>-<seed>)")
     p.add_argument("--force", action="store_true", help="write into a non-empty run folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--checkpoint", metavar="PATH",
+                   help="write the run's state there every --checkpoint-every episodes, on "
+                   "Ctrl-C and at the end")
+    p.add_argument("--checkpoint-every", type=positive_int, metavar="N",
+                   help="episodes between checkpoints (default: a tenth of the run)")
+    p.add_argument("--resume", metavar="PATH",
+                   help="continue from a checkpoint of the same scenario and overrides "
+                   "(the run folder may then exist)")
     p.add_argument("--exact", choices=["auto", "always", "never"], default="auto",
                    help="exact analysis of the learned policy for report.json (auto: products "
                    f"up to {run.EXACT_AUTO_LIMIT} states)")
@@ -84,7 +92,9 @@ def _load(name: str) -> Scenario:
     return Scenario.from_toml(path)
 
 
-def _train(scenario: Scenario, progress: bool) -> tuple[TrainResult, bool]:
+def _train(scenario: Scenario, progress: bool, checkpoint: str | None = None,
+           checkpoint_every: int | None = None, resume: str | None = None,
+           ) -> tuple[TrainResult, bool]:
     """Train with the scenario's parameters; (result, interrupted)."""
     t = scenario.train_params
     try:
@@ -98,6 +108,9 @@ def _train(scenario: Scenario, progress: bool) -> tuple[TrainResult, bool]:
             random_start=t["random_start"],
             zero_cost_exploration=t["zero_cost_exploration"],
             progress=progress,
+            checkpoint=checkpoint,
+            checkpoint_every=checkpoint_every,
+            resume=resume,
         )
     except TrainingInterrupted as e:
         assert e.result is not None
@@ -112,8 +125,9 @@ def _run_train(args: argparse.Namespace, out: TextIO) -> int:
     folder = Path(args.out) if args.out else Path("runs") / f"{scenario.name}-{seed}"
     # The product is built before the folder is made, so a bad scenario leaves nothing behind.
     scenario.product()
-    run.prepare(folder, args.force)
-    result, interrupted = _train(scenario, not args.no_progress)
+    run.prepare(folder, args.force or args.resume is not None)
+    result, interrupted = _train(scenario, not args.no_progress, args.checkpoint,
+                                 args.checkpoint_every, args.resume)
     rep = run.write(folder, scenario, result, say=lambda line: print(line, file=out),
                     exact=args.exact)
     roll = rep["rollout"]

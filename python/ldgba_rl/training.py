@@ -13,12 +13,13 @@ import os
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
-from ldgba_rl._ldgba import Policy, RelaxedProduct, Trainer, TrainerGroup
+from ldgba_rl._ldgba import Policy, RelaxedProduct, Trainer, TrainerGroup, TrainError
 
 Schedule = Mapping[str, Any]
 
@@ -149,6 +150,9 @@ def train(
     zero_cost_exploration: float = 0.5,
     progress: bool = True,
     chunk_episodes: int | None = None,
+    checkpoint: str | os.PathLike[str] | None = None,
+    checkpoint_every: int | None = None,
+    resume: str | os.PathLike[str] | None = None,
 ) -> TrainResult:
     """Q-learning (paper Alg. 3) on `product`, reproducible from `seed`.
 
@@ -158,26 +162,74 @@ def train(
     ``{"kind": "constant", "value"}`` or ``{"kind": "inverse"}``. ``None`` means the measured
     defaults :data:`DEFAULT_EXPLORATION` and :data:`DEFAULT_LEARNING_RATE`. Bad values raise
     ``TrainError``. Ctrl-C raises :class:`TrainingInterrupted` carrying the partial result.
+
+    With `checkpoint`, the run's complete state is written there (atomically) every
+    `checkpoint_every` episodes (default: a tenth of the run), on Ctrl-C and at the end;
+    `resume` continues from such a file, and the final Q-table is then bit-identical to an
+    uninterrupted run with the same seed. The other arguments must match the checkpoint's.
     """
-    trainer = Trainer(
-        product,
-        episodes=episodes,
-        horizon=horizon,
-        seed=seed,
-        exploration=DEFAULT_EXPLORATION if exploration is None else exploration,
-        learning_rate=DEFAULT_LEARNING_RATE if learning_rate is None else learning_rate,
-        random_start=random_start,
-        zero_cost_exploration=zero_cost_exploration,
-    )
+    if checkpoint_every is not None and (
+        isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, int)
+        or checkpoint_every < 1
+    ):
+        raise TrainError(f"checkpoint_every must be a positive integer, got {checkpoint_every!r}")
+    hyper = {
+        "episodes": episodes,
+        "horizon": horizon,
+        "seed": seed,
+        "exploration": DEFAULT_EXPLORATION if exploration is None else exploration,
+        "learning_rate": DEFAULT_LEARNING_RATE if learning_rate is None else learning_rate,
+        "random_start": random_start,
+        "zero_cost_exploration": zero_cost_exploration,
+    }
+    trainer = Trainer(product, **hyper)
+    if resume is not None:
+        trainer = _resumed(Path(resume), trainer, product)
+    every = checkpoint_every or max(1, episodes // 10)
     chunks = _Chunks(chunk_episodes, horizon)
     start = time.perf_counter()
-    with tqdm(total=episodes, unit="ep", disable=not progress, desc=f"seed {seed}") as bar:
+
+    def save() -> None:
+        if checkpoint is not None:
+            trainer.save_checkpoint(checkpoint)
+
+    def run(n: int) -> int:
+        if checkpoint is None:
+            return int(trainer.run(n))
+        done = trainer.episodes_done
+        ran = int(trainer.run(min(n, every - done % every)))
+        if (done + ran) % every == 0:
+            save()
+        return ran
+
+    done = trainer.episodes_done
+    with tqdm(total=episodes, initial=done, unit="ep", disable=not progress,
+              desc=f"seed {seed}") as bar:
         try:
-            _loop(trainer.run, episodes, 0, chunks, bar)
+            _loop(run, episodes, done, chunks, bar)
         except KeyboardInterrupt:
+            # The chunk that was running completed: the checkpoint is a consistent state.
+            save()
             partial = _result(trainer, product, time.perf_counter() - start, True)
             raise TrainingInterrupted([partial]) from None
+    save()
     return _result(trainer, product, time.perf_counter() - start, False)
+
+
+def _resumed(path: Path, fresh: Trainer, product: RelaxedProduct) -> Trainer:
+    """The trainer of a checkpoint, checked against the run it is meant to continue."""
+    trainer = Trainer.load_checkpoint(path)
+    if trainer.config != fresh.config:
+        diff = sorted(k for k in fresh.config if trainer.config.get(k) != fresh.config[k])
+        raise TrainError(f"{path}: the checkpoint was made with other parameters "
+                         f"({', '.join(diff)}); resume with the same ones")
+    def identity(p: RelaxedProduct) -> tuple[Any, ...]:
+        return (product_config(p), p.mdp.to_json(), p.automaton.to_hoa(epsilon="keep"))
+
+    if identity(trainer.product) != identity(product):
+        raise TrainError(f"{path}: the checkpoint was made on another product (MDP, "
+                         "automaton, mode or reward parameters differ)")
+    return trainer
 
 
 def train_many(

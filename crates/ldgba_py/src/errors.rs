@@ -6,7 +6,10 @@ use std::convert::Infallible;
 use ldgba_core::analysis::AnalysisError as CoreAnalysisError;
 use ldgba_core::automaton::HoaError as CoreHoaError;
 use ldgba_core::baselines::BaselineError as CoreBaselineError;
-use ldgba_core::learn::{MemoryError as CoreMemoryError, PolicyFileError as CorePolicyFileError};
+use ldgba_core::learn::{
+    CheckpointError as CoreCheckpointError, MemoryError as CoreMemoryError,
+    PolicyFileError as CorePolicyFileError,
+};
 use ldgba_core::mdp::MdpError as CoreMdpError;
 use ldgba_core::product::ProductError as CoreProductError;
 use ldgba_core::{ParseError as CoreParseError, TranslateError as CoreTranslateError};
@@ -88,6 +91,12 @@ create_exception!(
 );
 create_exception!(
     ldgba_rl,
+    CheckpointError,
+    LdgbaError,
+    "A checkpoint cannot be written or read (missing, damaged, other format or version); `path` is the file."
+);
+create_exception!(
+    ldgba_rl,
     PolicyFileError,
     LdgbaError,
     "A policy file cannot be written or read; `path` is the file."
@@ -114,6 +123,8 @@ pub enum CoreError {
     Analysis(CoreAnalysisError),
     /// A baseline automaton that cannot be built.
     Baseline(CoreBaselineError),
+    /// A checkpoint that cannot be written or read.
+    Checkpoint(CoreCheckpointError),
     /// Tables that would not fit in memory.
     Memory(CoreMemoryError),
 }
@@ -121,6 +132,12 @@ pub enum CoreError {
 impl From<CoreMemoryError> for CoreError {
     fn from(e: CoreMemoryError) -> Self {
         CoreError::Memory(e)
+    }
+}
+
+impl From<CoreCheckpointError> for CoreError {
+    fn from(e: CoreCheckpointError) -> Self {
+        CoreError::Checkpoint(e)
     }
 }
 
@@ -240,6 +257,15 @@ impl From<CoreError> for PyErr {
                 })
             }
             CoreError::Baseline(b) => TranslateError::new_err(b.to_string()),
+            CoreError::Checkpoint(c) => {
+                let path = match &c {
+                    CoreCheckpointError::Io { path, .. }
+                    | CoreCheckpointError::Format { path, .. } => path.clone(),
+                };
+                with_attrs(py, CheckpointError::new_err(c.to_string()), |v| {
+                    v.setattr("path", path)
+                })
+            }
         })
     }
 }

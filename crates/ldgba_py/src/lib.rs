@@ -55,6 +55,7 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ProductError", py.get_type::<errors::ProductError>())?;
     m.add("TrainError", py.get_type::<errors::TrainError>())?;
     m.add("AnalysisError", py.get_type::<errors::AnalysisError>())?;
+    m.add("CheckpointError", py.get_type::<errors::CheckpointError>())?;
     m.add("PolicyFileError", py.get_type::<errors::PolicyFileError>())?;
     m.add(
         "MemoryLimitError",

@@ -58,6 +58,24 @@ fn advance(py: Python<'_>, t: &mut Trainer, n: u64) -> PyResult<u64> {
 
 #[pymethods]
 impl PyTrainer {
+    /// Write the run's complete state to `path` atomically; `Trainer.load_checkpoint` resumes
+    /// it so that the final Q-table is bit-identical to an uninterrupted run.
+    fn save_checkpoint(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+        let inner = &self.inner;
+        crate::errors::core_call(py, "Trainer.save_checkpoint", move || {
+            inner.save_checkpoint(&path)
+        })
+    }
+
+    /// Resume a run from a checkpoint file; raises `CheckpointError` naming the file.
+    #[staticmethod]
+    fn load_checkpoint(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let inner = crate::errors::core_call(py, "Trainer.load_checkpoint", move || {
+            Trainer::load_checkpoint(&path)
+        })?;
+        Ok(PyTrainer { inner })
+    }
+
     /// A fresh run with Q = 0. Schedules are dicts (see `ldgba_rl.training`); bad values
     /// raise `TrainError`.
     #[new]

@@ -18,4 +18,6 @@ pub use policy_io::{
     reward_name, PolicyFileError, POLICY_FORMAT, POLICY_VERSION,
 };
 pub use schedule::{Exploration, LearningRate};
-pub use trainer::{EpisodeStats, TrainConfig, Trainer};
+pub use trainer::{
+    CheckpointError, EpisodeStats, TrainConfig, Trainer, CHECKPOINT_FORMAT, CHECKPOINT_VERSION,
+};

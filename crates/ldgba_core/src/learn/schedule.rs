@@ -1,7 +1,7 @@
 //! Learning-rate and exploration schedules (SPEC §7).
 
 /// A schedule for the exploration rate ε, as a function of the episode.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Exploration {
     /// ε_k = 1/k for episode k ≥ 1 (the paper's).
     Inverse,
@@ -70,7 +70,7 @@ impl Exploration {
 }
 
 /// A schedule for the learning rate α, as a function of the visit count N(x, u) ≥ 1.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum LearningRate {
     /// α = 1/N (the paper's).
     Inverse,
