@@ -28,8 +28,8 @@ def test_curve_checkpoints_and_stable_success() -> None:
     assert ref.p_exact == pytest.approx(1.0) and ref.violation_rate == 0.0
     c = R.run_curve(sc, "e-ldgba", "multi-discount", seed=0, episodes=600, every=200, ref=ref)
     assert c.episodes == [200, 400, 600] and len(c.p_exact) == 3 and len(c.returns) == 600
-    last_fail = max((i for i, (p, v) in enumerate(zip(c.p_accept, c.violation_rate))
-                     if not ref.success(p, v)), default=-1)
+    last_fail = max((i for i, (p, e, v) in enumerate(zip(c.p_accept, c.p_exact, c.violation_rate))
+                     if not ref.success(p, e, v)), default=-1)
     expected = c.episodes[last_fail + 1] if last_fail + 1 < len(c.episodes) else None
     assert c.success_episode == expected
 

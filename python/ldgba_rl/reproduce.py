@@ -3,9 +3,9 @@ on every case study, both reward modes, many seeds; learning curves; Table I.
 
 Every run is a chunked Q-learning run whose greedy policy is evaluated exactly (on the known
 model) every ``every`` episodes. A run *succeeds* from the first evaluation after which every
-evaluated policy satisfies the relaxed acceptance with probability ≥ 0.99 and violates no more than the
-optimum of the default objective does (plus 0.01 per step): on feasible tasks that is exact
-satisfaction ≥ 0.99, on infeasible ones "least violation".
+evaluated policy meets the criterion of :meth:`Reference.success`: exact satisfaction ≥ 0.99
+where the optimum of the default objective satisfies the task, else relaxed acceptance ≥ 0.99
+with no more violation than that optimum (plus 0.01 per step), i.e. "least violation".
 """
 
 from __future__ import annotations
@@ -67,7 +67,11 @@ class Reference:
         ev = evaluate(product, optimal_policy(product))
         return cls(ev.violation_rate, ev.p_accept, ev.p_exact)
 
-    def success(self, p_accept: float, violation_rate: float) -> bool:
+    def success(self, p_accept: float, p_exact: float, violation_rate: float) -> bool:
+        """Exact satisfaction ≥ 0.99 where the optimum satisfies the task; else relaxed
+        acceptance ≥ 0.99 with at most the optimum's violation rate + 0.01."""
+        if self.p_exact >= SUCCESS_P:
+            return p_exact >= SUCCESS_P
         return p_accept >= SUCCESS_P and violation_rate <= self.violation_rate + SUCCESS_SLACK
 
 
@@ -109,13 +113,21 @@ def run_curve(sc: Scenario, variant: str, reward: str, seed: int, episodes: int,
         curve.p_accept.append(ev.p_accept)
         curve.violation_rate.append(ev.violation_rate)
         # Success counts from the evaluation after which the policy never fails again.
-        if not ref.success(ev.p_accept, ev.violation_rate):
+        if not ref.success(ev.p_accept, ev.p_exact, ev.violation_rate):
             curve.success_episode = None
         elif curve.success_episode is None:
             curve.success_episode = trainer.episodes_done
     curve.returns = trainer.stats()["return"]
     curve.steps = trainer.steps_done
     return curve
+
+
+def curves_json(curves: Sequence[Curve], refs: dict[str, Reference]) -> dict[str, Any]:
+    """The raw measurements (without per-episode returns), so tables can be recomputed."""
+    return {
+        "references": {k: vars(r) for k, r in refs.items()},
+        "runs": [{k: v for k, v in vars(c).items() if k != "returns"} for c in curves],
+    }
 
 
 def run_all(cases: Sequence[str], variants: Sequence[str], rewards: Sequence[str],

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import time
@@ -119,11 +120,10 @@ def _markdown(cfg: dict[str, Any], curves: list[R.Curve], refs: dict[str, R.Refe
         f"the greedy policy is evaluated exactly {cfg['checkpoints']} times per run.",
         "",
         "A run **succeeds** from the first evaluation after which every evaluated greedy policy "
-        "satisfies the relaxed "
-        f"acceptance with probability ≥ {R.SUCCESS_P} and whose long-run violation rate is at "
-        f"most the optimum's + {R.SUCCESS_SLACK} (optimum: the default multi-discount objective "
-        "on the E-LDGBA product, computed by value iteration). On feasible tasks that is exact "
-        "satisfaction; on infeasible ones, least violation.",
+        f"meets the criterion: where the optimum of the default objective (multi-discount, "
+        f"E-LDGBA product, value iteration) satisfies the task, exact satisfaction ≥ {R.SUCCESS_P}; "
+        f"elsewhere relaxed acceptance ≥ {R.SUCCESS_P} with a long-run violation rate at most "
+        f"the optimum's + {R.SUCCESS_SLACK} (least violation).",
         "",
         "## Exact optimum per case (multi-discount, E-LDGBA)",
         "",
@@ -191,5 +191,9 @@ def _run(args: argparse.Namespace, out: TextIO) -> int:
     text = _markdown(cfg, curves, refs, table, plots, time.perf_counter() - start)
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "reproduction.md").write_text(text, encoding="utf-8")
+    raw = R.curves_json(curves, refs)
+    raw["table1"] = table
+    (folder / "reproduction").mkdir(parents=True, exist_ok=True)
+    (folder / "reproduction" / "runs.json").write_text(json.dumps(raw) + "\n", encoding="utf-8")
     say(f"wrote {folder / 'reproduction.md'}")
     return 0
