@@ -5,6 +5,7 @@
 
 use super::formula::{Arena, FId, Node};
 use super::lexer::{keyword, Binary, UNARY_PREC};
+use std::collections::HashMap;
 
 /// Output still to be produced; kept on an explicit stack so tall formulas cannot
 /// overflow the call stack.
@@ -14,8 +15,20 @@ enum Piece {
     Formula(FId),
 }
 
+/// Texts of the operands of `&` and `|` already printed (they are sorted by their text).
+type Printed = HashMap<FId, String>;
+
 /// Print a formula so that parsing the text gives the same formula back.
 pub fn to_string(arena: &Arena, f: FId) -> String {
+    print_cached(arena, f, &mut Printed::new())
+}
+
+/// [`to_string`] remembering every junction operand's text: without that, sorting the
+/// operands of nested junctions by their text prints each level again, exponentially often.
+fn print_cached(arena: &Arena, f: FId, printed: &mut Printed) -> String {
+    if let Some(s) = printed.get(&f) {
+        return s.clone();
+    }
     let mut out = String::new();
     let mut todo = vec![Piece::Formula(f)];
     while let Some(piece) = todo.pop() {
@@ -26,17 +39,20 @@ pub fn to_string(arena: &Arena, f: FId) -> String {
                 out.push_str(op.symbol());
                 out.push(' ');
             }
-            Piece::Formula(g) => {
-                let seq = expand(arena, g, &mut out);
-                todo.extend(seq.into_iter().rev());
-            }
+            Piece::Formula(g) => match printed.get(&g) {
+                Some(s) => out.push_str(s),
+                None => {
+                    let seq = expand(arena, g, &mut out, printed);
+                    todo.extend(seq.into_iter().rev());
+                }
+            },
         }
     }
     out
 }
 
 /// Writes what can be written now and returns the rest, in reading order.
-fn expand(arena: &Arena, f: FId, out: &mut String) -> Vec<Piece> {
+fn expand(arena: &Arena, f: FId, out: &mut String, printed: &mut Printed) -> Vec<Piece> {
     let mut seq = Vec::new();
     match arena.node(f) {
         Node::True => out.push_str("true"),
@@ -60,7 +76,13 @@ fn expand(arena: &Arena, f: FId, out: &mut String) -> Vec<Piece> {
             // Children are stored in arena order; printing them in text order makes the
             // output independent of the arena, so equal formulas print alike everywhere.
             let mut cs = cs.to_vec();
-            cs.sort_by_cached_key(|&c| to_string(arena, c));
+            for &c in &cs {
+                if !printed.contains_key(&c) {
+                    let text = print_cached(arena, c, printed);
+                    printed.insert(c, text);
+                }
+            }
+            cs.sort_by(|a, b| printed.get(a).cmp(&printed.get(b)));
             for (k, &c) in cs.iter().enumerate() {
                 if k > 0 {
                     seq.push(Piece::Op(op));
@@ -163,6 +185,21 @@ mod tests {
         let mut a = Arena::new();
         let f = parse(&mut a, text).unwrap_or_else(|e| panic!("{e}"));
         to_string(&a, f)
+    }
+
+    #[test]
+    fn nested_junctions_print_in_polynomial_time() {
+        // Found by fuzzing: sorting operands by their text printed every nesting level
+        // again (2^depth); 300 alternating levels would never finish that way.
+        let mut text = String::from("z");
+        for i in 0..300 {
+            let op = if i % 2 == 0 { "&" } else { "|" };
+            text = format!("(a{i} {op} X({text}) {op} b{i})");
+        }
+        let mut a = Arena::new();
+        let f = parse(&mut a, &text).unwrap_or_else(|e| panic!("{e}"));
+        let printed = to_string(&a, f);
+        assert_eq!(parse(&mut a, &printed).ok(), Some(f));
     }
 
     #[test]
