@@ -11,7 +11,7 @@ from typing import Any, TextIO
 from ldgba_rl import run, scenarios
 from ldgba_rl.run import RunFolderError
 from ldgba_rl.scenario import REWARDS, Scenario
-from ldgba_rl.training import TrainingInterrupted, TrainResult, train
+from ldgba_rl.training import TrainingInterrupted, TrainResult
 
 __all__ = ["RunFolderError", "add_demo", "add_train"]
 
@@ -96,22 +96,9 @@ def _train(scenario: Scenario, progress: bool, checkpoint: str | None = None,
            checkpoint_every: int | None = None, resume: str | None = None,
            ) -> tuple[TrainResult, bool]:
     """Train with the scenario's parameters; (result, interrupted)."""
-    t = scenario.train_params
     try:
-        result = train(
-            scenario.product(),
-            episodes=t["episodes"],
-            horizon=t["horizon"],
-            seed=t["seed"],
-            exploration=t["exploration"],
-            learning_rate=t["learning_rate"],
-            random_start=t["random_start"],
-            zero_cost_exploration=t["zero_cost_exploration"],
-            progress=progress,
-            checkpoint=checkpoint,
-            checkpoint_every=checkpoint_every,
-            resume=resume,
-        )
+        result = scenario.train(progress=progress, checkpoint=checkpoint,
+                                checkpoint_every=checkpoint_every, resume=resume)
     except TrainingInterrupted as e:
         assert e.result is not None
         return e.result, True

@@ -297,8 +297,10 @@ class Scenario:
         reward: str | None = None,
         beta: float | None = None,
         progress: bool = True,
+        **options: Any,
     ) -> TrainResult:
-        """Train with the scenario's parameters and these overrides."""
+        """Train with the scenario's parameters and these overrides; `options` go to
+        :func:`ldgba_rl.train` (``checkpoint``, ``checkpoint_every``, ``resume``, ...)."""
         t = self.train_params
         return train(
             self.product(reward, beta),
@@ -310,6 +312,7 @@ class Scenario:
             random_start=t["random_start"],
             zero_cost_exploration=t["zero_cost_exploration"],
             progress=progress,
+            **options,
         )
 
     # -- writing ---------------------------------------------------------------------------

@@ -19,7 +19,6 @@ from tqdm import tqdm
 
 from ldgba_rl import run, scenarios as shipped
 from ldgba_rl.scenario import Scenario
-from ldgba_rl.training import train
 
 BACKENDS = ("threads", "ray")
 
@@ -73,17 +72,7 @@ def run_job(job: Mapping[str, Any]) -> dict[str, Any]:
     with the swept parameters first."""
     sc = Scenario.from_text(job["toml"], source=job["source"], name=job["name"])
     t = sc.train_params
-    result = train(
-        sc.product(),
-        episodes=t["episodes"],
-        horizon=t["horizon"],
-        seed=t["seed"],
-        exploration=t["exploration"],
-        learning_rate=t["learning_rate"],
-        random_start=t["random_start"],
-        zero_cost_exploration=t["zero_cost_exploration"],
-        progress=False,
-    )
+    result = sc.train(progress=False)
     rollout = result.policy.rollout(run.ROLLOUT_STEPS, t["seed"])
     report = run.report(sc, result, rollout, run.exact_block(result, job["exact"]))
     report.pop("config")
