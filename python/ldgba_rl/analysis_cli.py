@@ -56,9 +56,9 @@ def _read(path: Path, what: str) -> str:
 
 def _model(name: str) -> tuple[MDP, str | None]:
     """The MDP and, for a scenario, its formula."""
-    path = Path(name)
-    if path.suffix == ".toml" or (not path.exists() and name in scenarios.names()):
-        sc = Scenario.from_toml(path if path.exists() else scenarios.path(name))
+    path = scenarios.find(name)
+    if path.suffix == ".toml":
+        sc = Scenario.from_toml(path)
         return sc.mdp(), sc.formula
     return MDP.from_json(_read(path, "MDP file")), None
 

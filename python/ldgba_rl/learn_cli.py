@@ -86,10 +86,7 @@ def add_demo(sub: Any, positive_int: Callable[[str], int]) -> None:
 
 
 def _load(name: str) -> Scenario:
-    path = Path(name)
-    if not path.exists() and name.removesuffix(".toml") in scenarios.names():
-        path = scenarios.path(name)
-    return Scenario.from_toml(path)
+    return Scenario.from_toml(scenarios.find(name))
 
 
 def _train(scenario: Scenario, progress: bool, checkpoint: str | None = None,

@@ -33,10 +33,7 @@ TIMING = ("seconds", "steps_per_second", "exact.seconds")
 def _scenario(item: str | Path | Scenario) -> Scenario:
     if isinstance(item, Scenario):
         return item
-    path = Path(item)
-    if not path.exists() and str(item).removesuffix(".toml") in shipped.names():
-        path = shipped.path(str(item))
-    return Scenario.from_toml(path)
+    return Scenario.from_toml(shipped.find(item))
 
 
 def with_params(sc: Scenario, params: Mapping[str, Any], seed: int) -> Scenario:

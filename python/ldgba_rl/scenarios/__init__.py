@@ -13,6 +13,15 @@ def names() -> list[str]:
                   if p.name.endswith(".toml"))
 
 
+def find(name: str | Path) -> Path:
+    """`name` as a file path, or the shipped scenario of that name when no such file exists
+    (how the command line and sweeps read a scenario argument)."""
+    p = Path(name)
+    if not p.exists() and str(name).removesuffix(".toml") in names():
+        return path(str(name))
+    return p
+
+
 def path(name: str) -> Path:
     """The file of a shipped scenario, by name (``"case1"`` or ``"case1.toml"``)."""
     stem = name[: -len(".toml")] if name.endswith(".toml") else name
