@@ -139,6 +139,12 @@ impl PyEvaluation {
         self.inner.violation_rate
     }
 
+    /// Probability of violating the hard task (0 without one).
+    #[getter]
+    fn p_hard_violation(&self) -> f64 {
+        self.inner.p_hard_violation
+    }
+
     /// Discounted training return from the start distribution.
     #[getter]
     fn value(&self) -> f64 {
@@ -170,6 +176,7 @@ impl PyEvaluation {
                 d.set_item("accepting", b.accepting)?;
                 d.set_item("zero_cost", b.zero_cost)?;
                 d.set_item("deadlock", b.deadlock)?;
+                d.set_item("hard_violation", b.hard_violation)?;
                 d.set_item("probability", b.probability)?;
                 d.set_item("violation_rate", b.violation_rate)?;
                 Ok(d)
@@ -185,6 +192,7 @@ impl PyEvaluation {
         d.set_item("p_exact", e.p_exact)?;
         d.set_item("discounted_violation", e.discounted_violation)?;
         d.set_item("violation_rate", e.violation_rate)?;
+        d.set_item("p_hard_violation", e.p_hard_violation)?;
         d.set_item("value", e.value)?;
         d.set_item("chain_states", e.states)?;
         d.set_item("bsccs", e.bsccs.len())?;
@@ -230,13 +238,17 @@ fn same_product(product: &PyProduct, policy: &Policy) -> PyResult<()> {
     }
 }
 
-/// max Pr(φ) over all policies, through maximal end components and interval iteration.
+/// max Pr(φ) over all policies, through maximal end components and interval iteration;
+/// with `hard` (as for `RelaxedProduct`), max Pr of φ and the hard task together.
 #[pyfunction]
-#[pyo3(signature = (mdp, automaton, *, epsilon=DEFAULT_EPSILON, max_states=DEFAULT_MAX_STATES))]
+#[pyo3(signature = (
+    mdp, automaton, *, hard=None, epsilon=DEFAULT_EPSILON, max_states=DEFAULT_MAX_STATES
+))]
 pub fn feasibility(
     py: Python<'_>,
     mdp: &PyMdp,
     automaton: &PyAutomaton,
+    hard: Option<&Bound<'_, PyAny>>,
     epsilon: f64,
     max_states: usize,
 ) -> PyResult<PyFeasibility> {
@@ -251,8 +263,12 @@ pub fn feasibility(
         ..FeasibilityOptions::default()
     };
     let (m, a) = (mdp.core(), automaton.core());
+    let monitor = match hard {
+        Some(h) => Some(crate::product::hard_monitor(py, h, m)?),
+        None => None,
+    };
     let inner = core_call(py, "feasibility", move || {
-        analysis::feasibility_with(m, a, &opts)
+        analysis::feasibility_hard(m, a, monitor.as_ref(), &opts)
     })?;
     Ok(PyFeasibility { inner })
 }

@@ -162,6 +162,12 @@ impl From<CoreMdpError> for CoreError {
     }
 }
 
+impl From<ldgba_core::product::HardError> for CoreError {
+    fn from(e: ldgba_core::product::HardError) -> Self {
+        CoreError::Product(CoreProductError::Hard(e))
+    }
+}
+
 impl From<CoreProductError> for CoreError {
     fn from(e: CoreProductError) -> Self {
         CoreError::Product(e)

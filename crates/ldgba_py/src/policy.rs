@@ -112,6 +112,7 @@ impl PyPolicy {
         d.set_item("cost", ints(&|r| i64::from(r.cost)).into_pyarray(py))?;
         d.set_item("earned", flags(&|r| r.earned).into_pyarray(py))?;
         d.set_item("round", flags(&|r| r.round).into_pyarray(py))?;
+        d.set_item("terminal", flags(&|r| r.terminal).into_pyarray(py))?;
         Ok(d)
     }
 
@@ -151,6 +152,7 @@ impl PyPolicy {
                     label: l,
                     q: 0,
                     frontier: p.all_sets(),
+                    hard: 0,
                 };
                 p.encode(parts).map(|_| p.label_names(s, l).to_vec())
             });

@@ -2,14 +2,73 @@
 
 use std::sync::Arc;
 
+use ldgba_core::automaton::Automaton;
 use ldgba_core::learn::{mode_name, parse_mode, parse_reward, reward_name};
-use ldgba_core::product::{ActionKind, Product, RewardConfig, StateParts, DEFAULT_MAX_PAIRS};
-use pyo3::exceptions::{PyIndexError, PyValueError};
+use ldgba_core::mdp::Mdp;
+use ldgba_core::product::{
+    safety_monitor, ActionKind, HardSpec, Product, RewardConfig, StateParts, DEFAULT_MAX_PAIRS,
+};
+use ldgba_core::{translate, TranslateOptions};
+use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyString;
 
 use crate::automaton::PyAutomaton;
-use crate::errors::{core_call, unknown_ap_of};
+use crate::errors::{core_call, unknown_ap_of, CoreError};
+use crate::formula::PyFormula;
 use crate::mdp::PyMdp;
+
+/// Cap on the states of a hard task's monitor and of its safety check.
+const HARD_MAX_STATES: usize = 100_000;
+
+/// The monitor of a hard task given as LTL text, a `Formula` or an `Automaton`: formulas are
+/// proved safety through their negation's automaton; automata must be safety by their marks.
+pub(crate) fn hard_monitor(
+    py: Python<'_>,
+    hard: &Bound<'_, PyAny>,
+    mdp: &Mdp,
+) -> PyResult<Automaton> {
+    let text = if let Ok(a) = hard.cast::<PyAutomaton>() {
+        let aut = a.get().core().clone();
+        check_aps(&aut, mdp, "hard task")?;
+        let m = mdp.clone();
+        return core_call(py, "hard task", move || {
+            safety_monitor(&aut, None, &m, HARD_MAX_STATES)
+        });
+    } else if let Ok(f) = hard.cast::<PyFormula>() {
+        f.str()?.to_str()?.to_owned()
+    } else if let Ok(s) = hard.cast::<PyString>() {
+        s.to_str()?.to_owned()
+    } else {
+        return Err(PyTypeError::new_err(format!(
+            "hard must be a str, a Formula or an Automaton, not {}",
+            hard.get_type().name()?
+        )));
+    };
+    let t = text.clone();
+    let aut = core_call(py, "translate", move || {
+        translate(&t, &TranslateOptions::default())
+    })?;
+    check_aps(&aut, mdp, "hard task")?;
+    let m = mdp.clone();
+    core_call(py, "hard task", move || -> Result<Automaton, CoreError> {
+        let neg = translate(&format!("!({text})"), &TranslateOptions::default())?;
+        Ok(safety_monitor(&aut, Some(&neg), &m, HARD_MAX_STATES)?)
+    })
+}
+
+/// `UnknownApError` naming the first AP of `aut` the MDP does not label.
+fn check_aps(aut: &Automaton, mdp: &Mdp, what: &str) -> PyResult<()> {
+    match aut.aps.iter().find(|ap| mdp.ap_index(ap).is_none()) {
+        Some(ap) => Err(unknown_ap_of(
+            ap,
+            &mdp.aps,
+            &format!("the MDP does not label the {what}'s atomic proposition"),
+            "the MDP",
+        )),
+        None => Ok(()),
+    }
+}
 
 /// The product MDP of SPEC §6, compiled for learning; immutable.
 #[pyclass(frozen, name = "RelaxedProduct", module = "ldgba_rl")]
@@ -44,19 +103,22 @@ impl PyProduct {
 
 #[pymethods]
 impl PyProduct {
-    /// Build the product; `mode` is "relaxed", "standard" or "plain", `reward`
-    /// "multi-discount" or "paper". An AP of the automaton unknown to the MDP raises
-    /// `UnknownApError`; bad reward parameters raise `TrainError`.
+    /// Build the product; `mode` is "relaxed", "standard", "plain" or "rabin", `reward`
+    /// "multi-discount" or "paper". `soft` names the automaton too; `hard` (LTL text, a
+    /// `Formula` or an `Automaton`) is a safety task read with the real label and never
+    /// relaxed: a label it rejects ends the episode with reward `-hard_penalty`. An AP unknown
+    /// to the MDP raises `UnknownApError`; bad reward parameters raise `TrainError`.
     #[new]
     #[pyo3(signature = (
-        mdp, automaton, mode="relaxed", reward="multi-discount", beta=1.0, gamma=0.999,
-        gamma_b=0.9, r_acc=10.0, max_pairs=DEFAULT_MAX_PAIRS
+        mdp, automaton=None, mode="relaxed", reward="multi-discount", beta=1.0, gamma=0.999,
+        gamma_b=0.9, r_acc=10.0, max_pairs=DEFAULT_MAX_PAIRS, *, soft=None, hard=None,
+        hard_penalty=None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         mdp: &PyMdp,
-        automaton: &PyAutomaton,
+        automaton: Option<&PyAutomaton>,
         mode: &str,
         reward: &str,
         beta: f64,
@@ -64,7 +126,23 @@ impl PyProduct {
         gamma_b: f64,
         r_acc: f64,
         max_pairs: u64,
+        soft: Option<&PyAutomaton>,
+        hard: Option<&Bound<'_, PyAny>>,
+        hard_penalty: Option<f64>,
     ) -> PyResult<Self> {
+        let automaton = match (automaton, soft) {
+            (Some(a), None) | (None, Some(a)) => a,
+            (Some(_), Some(_)) => {
+                return Err(PyTypeError::new_err(
+                    "give the soft task once: as `automaton` or as `soft`",
+                ))
+            }
+            (None, None) => {
+                return Err(PyTypeError::new_err(
+                    "RelaxedProduct needs the soft task's automaton (`automaton` or `soft`)",
+                ))
+            }
+        };
         let mode = parse_mode(mode).ok_or_else(|| {
             PyValueError::new_err(format!(
                 "mode must be one of 'relaxed', 'standard', 'plain', 'rabin', not '{mode}'"
@@ -93,8 +171,18 @@ impl PyProduct {
             gamma_b,
             r_acc,
         };
+        let hard = match hard {
+            Some(h) => Some(HardSpec {
+                monitor: hard_monitor(py, h, m)?,
+                penalty: hard_penalty,
+            }),
+            None if hard_penalty.is_some() => {
+                return Err(PyTypeError::new_err("hard_penalty needs a hard task"))
+            }
+            None => None,
+        };
         let inner = core_call(py, "RelaxedProduct", move || {
-            Product::new(m, a, mode, cfg, max_pairs)
+            Product::with_hard(m, a, hard.as_ref(), mode, cfg, max_pairs)
         })?;
         Ok(PyProduct {
             inner: Arc::new(inner),
@@ -185,25 +273,62 @@ impl PyProduct {
         Ok((p.s, p.label, p.q, p.frontier))
     }
 
-    /// The product state of `(s, label_index, q, frontier)`; `IndexError` if out of range.
-    fn encode(&self, s: u32, label: u32, q: u32, frontier: u64) -> PyResult<u32> {
+    /// The product state of `(s, label_index, q, frontier)` and monitor state `hard`;
+    /// `IndexError` if out of range.
+    #[pyo3(signature = (s, label, q, frontier, hard=0))]
+    fn encode(&self, s: u32, label: u32, q: u32, frontier: u64, hard: u32) -> PyResult<u32> {
         let parts = StateParts {
             s,
             label,
             q,
             frontier,
+            hard,
         };
         self.inner.encode(parts).ok_or_else(|| {
             PyIndexError::new_err(format!(
-                "no product state ({s}, {label}, {q}, {frontier:#b}): an index is out of range \
-                 or the frontier is not a non-empty subset of the acceptance sets"
+                "no product state ({s}, {label}, {q}, {frontier:#b}, hard {hard}): an index is \
+                 out of range or the frontier is not a non-empty subset of the acceptance sets"
             ))
         })
     }
 
+    /// The hard task's monitor state of product state `x` (0 without a hard task).
+    fn hard_state(&self, x: i64) -> PyResult<u32> {
+        Ok(self.inner.decode(self.state(x)?).hard)
+    }
+
+    /// Whether product state `x` shows a label the hard task rejects (every action there
+    /// ends the episode with the penalty).
+    fn is_terminal(&self, x: i64) -> PyResult<bool> {
+        Ok(self.inner.is_terminal(self.state(x)?))
+    }
+
+    /// The hard task's monitor (a deterministic automaton whose missing edges are the
+    /// rejecting sink), or None.
+    #[getter]
+    fn hard(&self) -> Option<PyAutomaton> {
+        self.inner
+            .hard
+            .as_ref()
+            .map(|h| PyAutomaton::from_core(h.0.clone()))
+    }
+
+    /// Reward of the move that ends an episode in the hard task's sink, negated; None
+    /// without a hard task.
+    #[getter]
+    fn hard_penalty(&self) -> Option<f64> {
+        self.inner.hard.as_ref().map(|h| h.1)
+    }
+
+    /// Number of states of the hard task's monitor (1 without a hard task).
+    #[getter]
+    fn num_hard_states(&self) -> u32 {
+        self.inner.num_hard_states()
+    }
+
     /// AP names of label `label` (an index into the state's label distribution) of MDP state `s`.
     fn label_names(&self, s: u32, label: u32) -> PyResult<Vec<String>> {
-        let x = self.encode(s, label, 0, self.inner.all_sets())?;
+        let x = self.encode(s, label, 0, self.inner.all_sets(), 0)?;
         let p = self.inner.decode(x);
         Ok(self.inner.label_names(p.s, p.label).to_vec())
     }

@@ -44,6 +44,8 @@ pub struct Bscc {
     pub zero_cost: bool,
     /// Whether it is a state where the policy has no allowed move (the run stops there).
     pub deadlock: bool,
+    /// Whether it is a state whose label the hard task rejects (the episode ended there).
+    pub hard_violation: bool,
     /// Probability of ending in it from the start distribution.
     pub probability: f64,
     /// Long-run average violation cost inside it.
@@ -62,6 +64,8 @@ pub struct Evaluation {
     pub discounted_violation: f64,
     /// Long-run average violation cost per step.
     pub violation_rate: f64,
+    /// Probability of violating the hard task (0 without one).
+    pub p_hard_violation: f64,
     /// Discounted training return from the start, with the per-move discount.
     pub value: f64,
     /// The bottom SCCs.
@@ -194,6 +198,7 @@ pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, 
             continue;
         }
         let deadlock = group.len() == 1 && g.chain.succ(group[0] as usize).next().is_none();
+        let hard_violation = group.iter().any(|&x| p.is_terminal(g.ids[x as usize]));
         let marks = group.iter().fold(0, |m, &x| m | g.marks[x as usize]);
         let zero_cost = group.iter().all(|&x| g.cost[x as usize] == 0);
         let (pi, s) = stationary(&g.chain, group, tol, cap);
@@ -212,9 +217,10 @@ pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, 
             states,
             marks,
             // Every move inside is taken infinitely often: its marks are the Inf-sets.
-            accepting: !deadlock && p.automaton.acceptance.holds(marks),
+            accepting: !deadlock && !hard_violation && p.automaton.acceptance.holds(marks),
             zero_cost,
             deadlock,
+            hard_violation,
             probability: 0.0,
             violation_rate,
         });
@@ -244,6 +250,13 @@ pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, 
             .sum::<f64>(),
     );
     let violation_rate = bsccs.iter().map(|b| b.probability * b.violation_rate).sum();
+    let p_hard_violation = probability(
+        bsccs
+            .iter()
+            .filter(|b| b.hard_violation)
+            .map(|b| b.probability)
+            .sum::<f64>(),
+    );
     // Exact satisfaction: reach a zero-cost accepting BSCC, every move on the way free.
     let fixed: Vec<Option<f64>> = (0..n)
         .map(|x| match bottom_of[x] {
@@ -273,6 +286,7 @@ pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, 
         p_exact: probability(at_start(&exact)),
         discounted_violation: at_start(&jv),
         violation_rate,
+        p_hard_violation,
         value: at_start(&val),
         bsccs,
         states: n,

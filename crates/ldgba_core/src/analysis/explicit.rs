@@ -7,7 +7,7 @@
 
 use crate::automaton::Automaton;
 use crate::mdp::Mdp;
-use crate::product::{ActionKind, Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
+use crate::product::{ActionKind, HardSpec, Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
 use rustc_hash::FxHashMap;
 use std::ops::Range;
 
@@ -128,6 +128,7 @@ pub fn product_start(p: &Product) -> Vec<(u32, f64)> {
                 label: l,
                 q: p.automaton_start(),
                 frontier: p.all_sets(),
+                hard: 0,
             };
             p.encode(parts).map(|x| (x, p.label_probability(s0, l)))
         })
@@ -191,6 +192,8 @@ fn enumerate(
                 continue;
             };
             let marks = match p.action_kind(x, u) {
+                // The run ended in the hard task's sink: no acceptance there.
+                _ if first.terminal => 0,
                 ActionKind::Move { edge, .. } => {
                     p.automaton.states[q as usize].edges[edge as usize].marks
                 }
@@ -250,11 +253,27 @@ pub struct LdgbaProduct {
 impl LdgbaProduct {
     /// Build and enumerate the product of a labeled MDP and a generalized Büchi automaton.
     pub fn new(mdp: &Mdp, aut: &Automaton, max_states: usize) -> Result<Self, AnalysisError> {
+        LdgbaProduct::with_hard(mdp, aut, None, max_states)
+    }
+
+    /// The same with a hard task's monitor read alongside: a label it rejects ends the run
+    /// unaccepted, so max Pr is that of φ and the hard task together.
+    pub fn with_hard(
+        mdp: &Mdp,
+        aut: &Automaton,
+        monitor: Option<&Automaton>,
+        max_states: usize,
+    ) -> Result<Self, AnalysisError> {
+        let hard = monitor.map(|m| HardSpec {
+            monitor: m.clone(),
+            penalty: Some(0.0),
+        });
         // The plain-LDGBA mode has a single frontier value: its state numbers are exactly
         // the (sl, q) pairs, and its row layout is that of every other mode.
-        let base = Product::new(
+        let base = Product::with_hard(
             mdp,
             aut,
+            hard.as_ref(),
             ProductMode::PlainLdgba,
             RewardConfig::default(),
             DEFAULT_MAX_PAIRS,
@@ -263,7 +282,8 @@ impl LdgbaProduct {
         let model = enumerate(
             &base,
             &initial,
-            |x, u| base.action_cost(x, u) == 0,
+            // A state whose label the hard task rejects has no choice: the run is rejected.
+            |x, u| !base.is_terminal(x) && base.action_cost(x, u) == 0,
             ModelKind::Ldgba,
             max_states,
         )?;

@@ -112,9 +112,13 @@ impl Scheduler {
     /// being pursued, so it is refused when there are two sets or more).
     pub fn to_policy(&self, product: Arc<Product>) -> Result<Policy, AnalysisError> {
         let base = &self.product.base;
-        if product.mdp != base.mdp || product.automaton != base.automaton {
+        let monitor = |p: &Product| p.hard.as_ref().map(|h| h.0.clone());
+        if product.mdp != base.mdp
+            || product.automaton != base.automaton
+            || monitor(&product) != monitor(base)
+        {
             return Err(AnalysisError::Mismatch(
-                "the product is not built from the scheduler's MDP and automaton".into(),
+                "the product is not built from the scheduler's MDP, automaton and hard task".into(),
             ));
         }
         if product.mode == ProductMode::PlainLdgba && product.automaton.num_sets >= 2 {
@@ -146,7 +150,18 @@ pub fn feasibility_with(
     aut: &Automaton,
     opts: &FeasibilityOptions,
 ) -> Result<Feasibility, AnalysisError> {
-    let product = LdgbaProduct::new(mdp, aut, opts.max_states)?;
+    feasibility_hard(mdp, aut, None, opts)
+}
+
+/// max Pr(φ ∧ hard task) with explicit options; `monitor` is the hard task's monitor
+/// (see [`safety_monitor`](crate::product::safety_monitor)).
+pub fn feasibility_hard(
+    mdp: &Mdp,
+    aut: &Automaton,
+    monitor: Option<&Automaton>,
+    opts: &FeasibilityOptions,
+) -> Result<Feasibility, AnalysisError> {
+    let product = LdgbaProduct::with_hard(mdp, aut, monitor, opts.max_states)?;
     let m = &product.model;
     let n = m.num_states();
     let amecs = accepting_mecs(m, mec_decomposition(m, None));

@@ -21,7 +21,9 @@ pub use explicit::{
     explicit_product, product_start, ExplicitModel, LdgbaProduct, ModelKind, DEFAULT_MAX_STATES,
 };
 pub use export::{mdp_to_drn, mdp_to_prism, product_to_drn, product_to_prism, Export};
-pub use feasibility::{feasibility, feasibility_with, Feasibility, FeasibilityOptions, Scheduler};
+pub use feasibility::{
+    feasibility, feasibility_hard, feasibility_with, Feasibility, FeasibilityOptions, Scheduler,
+};
 pub use guidance::{guidance, Binding, Bounds, Guidance, Witness};
 pub use mec::{accepting_mecs, mec_decomposition, Mec};
 pub use optimum::{compare_policy, compare_q, optimal_policy, Comparison, OptimumOptions};

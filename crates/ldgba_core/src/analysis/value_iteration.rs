@@ -54,7 +54,7 @@ pub fn start_states(p: &Product, random_start: bool) -> Vec<u32> {
         let n = p.lab_start[s as usize + 1] - p.lab_start[s as usize];
         for l in 0..n {
             let sl = p.lab_start[s as usize] + l;
-            out.push(p.encode_sl(sl, p.q0, p.all_sets));
+            out.push(p.encode_sl(p.lift(sl, 0), p.q0, p.all_sets));
         }
     }
     out

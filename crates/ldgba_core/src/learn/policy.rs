@@ -40,6 +40,8 @@ pub struct RolloutStep {
     pub earned: bool,
     /// Whether the move completed a frontier round.
     pub round: bool,
+    /// Whether the move ended the run in the hard task's sink (the rollout stops).
+    pub terminal: bool,
 }
 
 impl Policy {
@@ -92,7 +94,11 @@ impl Policy {
                 cost: st.cost,
                 earned: st.earned,
                 round: st.round,
+                terminal: st.terminal,
             });
+            if st.terminal {
+                break;
+            }
             x = st.next;
         }
         out

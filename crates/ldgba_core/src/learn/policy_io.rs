@@ -5,7 +5,7 @@ use super::policy::Policy;
 use crate::automaton::{automaton_from_json, automaton_to_json};
 use crate::io::atomic_write;
 use crate::mdp::Mdp;
-use crate::product::{Product, ProductMode, RewardConfig, RewardMode, DEFAULT_MAX_PAIRS};
+use crate::product::{HardSpec, Product, ProductMode, RewardConfig, RewardMode, DEFAULT_MAX_PAIRS};
 use serde_json::{json, Value};
 use std::path::Path;
 use std::sync::Arc;
@@ -77,13 +77,17 @@ pub fn parse_reward(s: &str) -> Option<RewardMode> {
 /// The product description shared by policy files and checkpoints.
 pub fn product_json(p: &Product) -> Value {
     let r = &p.reward;
-    json!({
+    let mut v = json!({
         "mode": mode_name(p.mode),
         "reward": {"mode": reward_name(r.mode), "beta": r.beta, "gamma": r.gamma,
                    "gamma_b": r.gamma_b, "r_acc": r.r_acc},
         "mdp": serde_json::from_str::<Value>(&p.mdp.to_json()).unwrap_or(Value::Null),
         "automaton": automaton_to_json(&p.automaton),
-    })
+    });
+    if let Some((monitor, penalty)) = &p.hard {
+        v["hard"] = json!({"monitor": automaton_to_json(monitor), "penalty": penalty});
+    }
+    v
 }
 
 /// Rebuild a product from [`product_json`] output.
@@ -106,7 +110,15 @@ pub fn product_from_json(v: &Value) -> Result<Product, String> {
     };
     let mdp = Mdp::from_json(&v["mdp"].to_string()).map_err(|e| format!("MDP: {e}"))?;
     let aut = automaton_from_json(&v["automaton"]).map_err(|e| format!("automaton: {e}"))?;
-    Product::new(&mdp, &aut, mode, reward, DEFAULT_MAX_PAIRS).map_err(|e| e.to_string())
+    let hard = match v.get("hard") {
+        None | Some(Value::Null) => None,
+        Some(h) => Some(HardSpec {
+            monitor: automaton_from_json(&h["monitor"]).map_err(|e| format!("hard task: {e}"))?,
+            penalty: Some(h["penalty"].as_f64().ok_or("missing hard-task penalty")?),
+        }),
+    };
+    Product::with_hard(&mdp, &aut, hard.as_ref(), mode, reward, DEFAULT_MAX_PAIRS)
+        .map_err(|e| e.to_string())
 }
 
 /// Check the `format`/`version` header of a project file.

@@ -258,6 +258,9 @@ impl Trainer {
             viol += mv.cost as f64;
             rounds += mv.round as u32;
             steps += 1;
+            if mv.terminal {
+                break;
+            }
             (sl, q, fr) = (mv.sl, mv.q, mv.frontier);
             (x, off, len) = (x2, off2, len2);
         }

@@ -7,6 +7,7 @@
 //! automaton's ε-jumps.
 
 use super::config::{ProductMode, RewardConfig};
+use super::hard::{check_monitor, letters_of, mdp_labels, HardError};
 use crate::automaton::Automaton;
 use crate::mdp::Mdp;
 
@@ -30,6 +31,9 @@ pub enum ProductError {
     /// The MDP is invalid.
     #[error("invalid MDP: {0}")]
     Mdp(String),
+    /// The hard task cannot be monitored.
+    #[error(transparent)]
+    Hard(#[from] HardError),
     /// The product's tables do not fit in the memory limit.
     #[error(transparent)]
     Memory(#[from] crate::learn::MemoryError),
@@ -56,6 +60,8 @@ pub struct StateParts {
     pub q: u32,
     /// Frontier bitmask.
     pub frontier: u64,
+    /// State of the hard task's monitor (0 without a hard task).
+    pub hard: u32,
 }
 
 /// Result of one product step.
@@ -73,7 +79,23 @@ pub struct Step {
     pub earned: bool,
     /// Whether the move completed a round (the frontier was reset).
     pub round: bool,
+    /// Whether the move left a state whose label the hard task rejects: the episode ends.
+    pub terminal: bool,
 }
+
+/// A hard task for [`Product::with_hard`]: its monitor (from
+/// [`safety_monitor`](super::safety_monitor)) and the penalty for violating it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HardSpec {
+    /// The deterministic monitor; a missing edge is the rejecting sink.
+    pub monitor: Automaton,
+    /// Reward of the move that ends an episode in the sink is `-penalty`; `None` picks
+    /// [`Product::default_hard_penalty`].
+    pub penalty: Option<f64>,
+}
+
+/// Monitor successor that stands for the rejecting sink.
+pub(crate) const DEAD: u32 = u32::MAX;
 
 /// The compiled product.
 #[derive(Clone, Debug)]
@@ -116,6 +138,14 @@ pub struct Product {
     pub(crate) free_start: Vec<u32>,
     pub(crate) free_moves: Vec<u32>,
     pub(crate) n_letters: u32,
+    /// Monitor states of the hard task (1 without one); a product's `sl` index is
+    /// `(state-label pair) · n_h + monitor state`.
+    pub(crate) n_h: u32,
+    /// Per `sl`: the monitor state after reading its label, [`DEAD`] for the sink; empty
+    /// without a hard task.
+    pub(crate) hard_next: Vec<u32>,
+    /// The hard task's monitor and its penalty, if any.
+    pub hard: Option<(Automaton, f64)>,
     /// The MDP and automaton the product was built from (for saving and analysis).
     pub mdp: Mdp,
     /// The automaton.
@@ -170,6 +200,19 @@ impl Product {
     pub fn new(
         mdp: &Mdp,
         aut: &Automaton,
+        mode: ProductMode,
+        reward: RewardConfig,
+        max_pairs: u64,
+    ) -> Result<Product, ProductError> {
+        Product::with_hard(mdp, aut, None, mode, reward, max_pairs)
+    }
+
+    /// Compile the product with an optional hard task, read with the real label and never
+    /// relaxed: a state whose label its monitor rejects is terminal.
+    pub fn with_hard(
+        mdp: &Mdp,
+        aut: &Automaton,
+        hard: Option<&HardSpec>,
         mode: ProductMode,
         reward: RewardConfig,
         max_pairs: u64,
@@ -272,6 +315,23 @@ impl Product {
             lab_cum.extend(cumulative(dist.iter().map(|d| d.1)));
             lab_start.push(lab_letter.len() as u32);
         }
+        let (n_h, hard_next) = match hard {
+            None => (1u32, Vec::new()),
+            Some(spec) => {
+                let table = monitor_table(mdp, &spec.monitor, &lab_start)?;
+                let n_h = spec.monitor.states.len() as u32;
+                // Every (state, label) pair is copied once per monitor state.
+                sl_state = sl_state
+                    .iter()
+                    .flat_map(|&s| std::iter::repeat_n(s, n_h as usize))
+                    .collect();
+                lab_letter = lab_letter
+                    .iter()
+                    .flat_map(|&l| std::iter::repeat_n(l, n_h as usize))
+                    .collect();
+                (n_h, table)
+            }
+        };
         let n_q = aut.states.len() as u32;
         let mut move_start = vec![0u32];
         let mut move_target = Vec::new();
@@ -355,7 +415,7 @@ impl Product {
                 limit: max_pairs,
             });
         }
-        Ok(Product {
+        let mut product = Product {
             mode,
             reward,
             n_q,
@@ -385,11 +445,73 @@ impl Product {
             free_start,
             free_moves,
             n_letters: letters.len() as u32,
+            n_h,
+            hard_next,
+            hard: None,
             mdp: mdp.clone(),
             automaton: aut.clone(),
             action_names: mdp.action_names.clone(),
             state_names: mdp.state_names.clone(),
             label_aps,
-        })
+        };
+        if let Some(spec) = hard {
+            let penalty = spec
+                .penalty
+                .unwrap_or_else(|| product.default_hard_penalty());
+            if !penalty.is_finite() || penalty < 0.0 {
+                return Err(ProductError::Reward(format!(
+                    "hard_penalty must be finite and >= 0, got {penalty}"
+                )));
+            }
+            product.hard = Some((spec.monitor.clone(), penalty));
+        }
+        Ok(product)
     }
+
+    /// The default penalty of a hard violation: the most any run can lose, `R / (1 - γ)` with
+    /// R the largest reward magnitude of a move and γ the largest discount, so that ending
+    /// in the sink is never better than any way of staying out of it.
+    pub fn default_hard_penalty(&self) -> f64 {
+        let w = self.cost.iter().copied().max().unwrap_or(0) as u32;
+        let r = &self.reward;
+        let mut most: f64 = [(true, 0), (false, w), (true, w)]
+            .iter()
+            .map(|&(earns, w)| r.reward(earns, w).0.abs())
+            .fold(0.0, f64::max);
+        if self.mode == ProductMode::Rabin {
+            most += r.rabin_penalty();
+        }
+        let gamma = r.gamma.max(if r.mode == super::RewardMode::MultiDiscount {
+            r.gamma_b
+        } else {
+            0.0
+        });
+        most / (1.0 - gamma)
+    }
+}
+
+/// Per (state-label pair, monitor state): the monitor's next state under that label, or
+/// [`DEAD`].
+fn monitor_table(mdp: &Mdp, monitor: &Automaton, lab_start: &[u32]) -> Result<Vec<u32>, HardError> {
+    let labels = mdp_labels(mdp);
+    let letters = letters_of(monitor, mdp, &labels)?;
+    check_monitor(monitor, &letters)?;
+    let letter_of = |label: u64| letters[labels.binary_search(&label).unwrap_or(0)];
+    let mut out = Vec::new();
+    for (s, dist) in mdp.labels.iter().enumerate() {
+        let shown: Vec<u64> = if dist.is_empty() {
+            vec![0]
+        } else {
+            dist.iter().map(|d| d.0).collect()
+        };
+        debug_assert_eq!(shown.len() as u32, lab_start[s + 1] - lab_start[s]);
+        for label in shown {
+            let l = letter_of(label);
+            for st in &monitor.states {
+                let t = st.edges.iter().find(|e| e.guard.matches(l));
+                out.push(t.map_or(DEAD, |e| e.target));
+            }
+        }
+    }
+    Ok(out)
 }

@@ -1,7 +1,7 @@
 //! Numbering, action decoding and sampled steps of the compiled product.
 
 use super::config::ProductMode;
-use super::product::{Product, StateParts, Step};
+use super::product::{Product, StateParts, Step, DEAD};
 use rand::Rng;
 
 /// The result of a transition computed from state parts (the trainer's fast path).
@@ -23,6 +23,8 @@ pub struct Moved {
     pub earned: bool,
     /// Whether the move completed a round.
     pub round: bool,
+    /// Whether the move ends the episode (the hard task rejected the label).
+    pub terminal: bool,
 }
 
 /// What an action index of a product state stands for.
@@ -139,7 +141,7 @@ impl Product {
     /// Product state number of explicit parts (`None` if out of range).
     pub fn encode(&self, p: StateParts) -> Option<u32> {
         let s = p.s as usize;
-        if s + 1 >= self.lab_start.len() || p.q >= self.n_q {
+        if s + 1 >= self.lab_start.len() || p.q >= self.n_q || p.hard >= self.n_h {
             return None;
         }
         let sl = self.lab_start[s] + p.label;
@@ -149,7 +151,29 @@ impl Product {
         if self.n_t > 1 && (p.frontier == 0 || p.frontier & !self.all_sets != 0) {
             return None;
         }
-        Some(self.encode_sl(sl, p.q, p.frontier))
+        Some(self.encode_sl(self.lift(sl, p.hard), p.q, p.frontier))
+    }
+
+    /// The product's `sl` index of (state-label pair `sl`, monitor state `h`).
+    #[inline]
+    pub(crate) fn lift(&self, sl: u32, h: u32) -> u32 {
+        sl * self.n_h + h
+    }
+
+    /// Whether the hard task rejects the label of `sl`: every action there ends the episode.
+    #[inline]
+    pub fn is_dead_sl(&self, sl: u32) -> bool {
+        !self.hard_next.is_empty() && self.hard_next[sl as usize] == DEAD
+    }
+
+    /// Whether product state `x` is terminal (its label violates the hard task).
+    pub fn is_terminal(&self, x: u32) -> bool {
+        self.is_dead_sl(x / self.n_t / self.n_q)
+    }
+
+    /// Number of states of the hard task's monitor (1 without a hard task).
+    pub fn num_hard_states(&self) -> u32 {
+        self.n_h
     }
 
     /// The parts of a product state.
@@ -157,13 +181,14 @@ impl Product {
         let t = x % self.n_t;
         let rest = x / self.n_t;
         let q = rest % self.n_q;
-        let sl = rest / self.n_q;
-        let s = self.sl_state[sl as usize];
+        let esl = rest / self.n_q;
+        let s = self.sl_state[esl as usize];
         StateParts {
             s,
-            label: sl - self.lab_start[s as usize],
+            label: esl / self.n_h - self.lab_start[s as usize],
             q,
             frontier: self.frontier_of(t),
+            hard: esl % self.n_h,
         }
     }
 
@@ -207,6 +232,9 @@ impl Product {
     /// Violation cost of action `u` in state `x` (0 for ε-jumps).
     #[inline]
     pub fn action_cost(&self, x: u32, u: u32) -> u32 {
+        if self.is_terminal(x) {
+            return 0;
+        }
         match self.action_kind(x, u) {
             ActionKind::Epsilon { .. } => 0,
             ActionKind::Move { edge, .. } => {
@@ -246,7 +274,7 @@ impl Product {
             self.s0
         };
         let sl = self.sample_label(rng, s);
-        self.encode_sl(sl, self.q0, self.all_sets)
+        self.encode_sl(self.lift(sl, 0), self.q0, self.all_sets)
     }
 
     #[inline]
@@ -291,12 +319,19 @@ impl Product {
         } else {
             self.s0
         };
-        (self.sample_label(rng, s), self.q0, self.all_sets)
+        (
+            self.lift(self.sample_label(rng, s), 0),
+            self.q0,
+            self.all_sets,
+        )
     }
 
     /// Number of zero-cost actions of `(sl, q)` (the allowed actions of the standard product).
     #[inline]
     pub fn free_count(&self, sl: u32, q: u32) -> u32 {
+        if self.is_dead_sl(sl) {
+            return self.block_len[(sl * self.n_q + q) as usize];
+        }
         let (na, nf, ne) = self.free_shape(sl, q);
         na * nf + ne
     }
@@ -314,6 +349,9 @@ impl Product {
     /// The `r`-th zero-cost action of `(sl, q)`, `r < free_count(sl, q)`.
     #[inline]
     pub fn free_action(&self, sl: u32, q: u32, r: u32) -> u32 {
+        if self.is_dead_sl(sl) {
+            return r;
+        }
         let (na, nf, _) = self.free_shape(sl, q);
         let nm = self.n_moves(q);
         if r < na * nf {
@@ -328,6 +366,9 @@ impl Product {
     /// Sample a transition of action `u` from `(sl, q, frontier)`.
     #[inline]
     pub fn transition<R: Rng>(&self, sl: u32, q: u32, frontier: u64, u: u32, rng: &mut R) -> Moved {
+        if self.is_dead_sl(sl) {
+            return self.terminal_effect(sl, q, frontier);
+        }
         let s = self.sl_state[sl as usize] as usize;
         let first = self.act_start[s];
         let na = self.act_start[s + 1] - first;
@@ -344,8 +385,36 @@ impl Product {
             self.succ_state[a + sample(&self.succ_cum[a..b], rng.random::<f64>())]
         };
         let mut mv = self.edge_effect(sl, q, frontier, u % nm);
-        mv.sl = self.sample_label(rng, s2);
+        mv.sl = self.next_sl(sl, self.sample_label(rng, s2));
         mv
+    }
+
+    /// The product's `sl` index after leaving `sl` for state-label pair `sl2`: the monitor
+    /// reads the label of the state left (as the automaton does).
+    #[inline]
+    fn next_sl(&self, sl: u32, sl2: u32) -> u32 {
+        if self.hard_next.is_empty() {
+            sl2
+        } else {
+            self.lift(sl2, self.hard_next[sl as usize])
+        }
+    }
+
+    /// Every action of a terminal state: the penalty, no future, nothing else.
+    #[inline]
+    fn terminal_effect(&self, sl: u32, q: u32, frontier: u64) -> Moved {
+        let penalty = self.hard.as_ref().map_or(0.0, |h| h.1);
+        Moved {
+            sl,
+            q,
+            frontier,
+            reward: -penalty,
+            discount: 0.0,
+            cost: 0,
+            earned: false,
+            round: false,
+            terminal: true,
+        }
     }
 
     /// Sample one step from state `x` with action `u`.
@@ -360,6 +429,7 @@ impl Product {
             cost: mv.cost,
             earned: mv.earned,
             round: mv.round,
+            terminal: mv.terminal,
         }
     }
 
@@ -396,6 +466,7 @@ impl Product {
             cost: w,
             earned,
             round,
+            terminal: false,
         }
     }
 
@@ -413,6 +484,7 @@ impl Product {
             cost: 0,
             earned: false,
             round: false,
+            terminal: false,
         }
     }
 
@@ -426,7 +498,11 @@ impl Product {
             cost: mv.cost,
             earned: mv.earned,
             round: mv.round,
+            terminal: mv.terminal,
         };
+        if self.is_dead_sl(sl) {
+            return vec![(1.0, to_step(self.terminal_effect(sl, q, frontier)))];
+        }
         let s = self.sl_state[sl as usize] as usize;
         let na = self.act_start[s + 1] - self.act_start[s];
         let nm = self.n_moves(q);
@@ -446,7 +522,7 @@ impl Product {
                 out.push((
                     p_s * p_l,
                     to_step(Moved {
-                        sl: j as u32,
+                        sl: self.next_sl(sl, j as u32),
                         ..effect
                     }),
                 ));
