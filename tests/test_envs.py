@@ -20,8 +20,11 @@ from ldgba_rl import Automaton, RelaxedProduct  # noqa: E402
 from ldgba_rl.envs import ENV_ID, ProductEnv, VectorProductEnv  # noqa: E402
 
 
-@pytest.fixture(scope="module", params=["relaxed", "standard"])
+@pytest.fixture(scope="module", params=["relaxed", "standard", "hard"])
 def product(request: pytest.FixtureRequest) -> RelaxedProduct:
+    if request.param == "hard":
+        soft = Automaton.from_ltl("GF b1 & GF b2 & GF b3")
+        return RelaxedProduct(case1_mdp(), soft=soft, hard="G !obs")
     return RelaxedProduct(case1_mdp(), Automaton.from_ltl(PHI1), mode=request.param)
 
 
@@ -86,8 +89,12 @@ def test_mask_matches_the_product_rows(product: RelaxedProduct) -> None:
             assert product.mode == "standard"
             obs, info = env.reset()
             continue
+        was_terminal = product.is_terminal(int(obs))
         obs, _, term, trunc, info = env.step(int(rng.choice(np.flatnonzero(mask))))
-        assert term == (product.mode == "standard" and not info["action_mask"].any())
+        # Episodes end in a standard product's sink, or on the move out of a state whose
+        # label the hard task rejects.
+        stuck = product.mode == "standard" and not info["action_mask"].any()
+        assert term == (stuck or was_terminal)
         if term or trunc:
             obs, info = env.reset()
 

@@ -13,7 +13,7 @@ from ldgba_rl import Policy, PolicyFileError, TrainResult, rollout_summary, trai
 from ldgba_rl.report import step_labels, trajectory_rows
 
 COLUMNS = {"s", "label", "q", "frontier", "action", "move", "epsilon", "reward", "cost",
-           "earned", "round"}
+           "earned", "round", "terminal"}
 
 
 @pytest.fixture(scope="module")

@@ -18,8 +18,8 @@ from ldgba_rl import (
 )
 from ldgba_rl.scenario import MDP_KINDS
 
-SHIPPED = ["case1", "case2", "case3a", "case3b", "case4a", "case4b", "table1_15", "table1_25",
-           "table1_40"]
+SHIPPED = ["case1", "case2", "case3a", "case3a_hard", "case3b", "case3b_hard", "case4a", "case4b",
+           "table1_15", "table1_25", "table1_40"]
 REPO = Path(__file__).resolve().parent.parent
 
 
@@ -43,7 +43,10 @@ def test_shipped_scenarios_build(name: str) -> None:
     sc = Scenario.from_toml(scenarios.path(name))
     assert sc.name == name
     t = sc.train_params
-    assert (t["reward"], t["beta"], t["gamma"], t["gamma_b"]) == ("multi-discount", 1.0, 0.999, 0.9)
+    # Table I's refined grids use β = 3: at β = 1 Q-learning settles on faking bases there
+    # (docs/reproduction.md); the exact optimum satisfies φ1 at either β.
+    beta = 3.0 if name.startswith("table1") else 1.0
+    assert (t["reward"], t["beta"], t["gamma"], t["gamma_b"]) == ("multi-discount", beta, 0.999, 0.9)
     assert t["exploration"] == {"kind": "linear", "start": 1.0, "end": 0.05, "fraction": 0.5}
     assert t["learning_rate"] == {"kind": "polynomial", "omega": 0.5}
     assert t["zero_cost_exploration"] == 0.5

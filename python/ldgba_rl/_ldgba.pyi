@@ -245,7 +245,7 @@ class RelaxedProduct:
     def __new__(
         cls,
         mdp: MDP,
-        automaton: Automaton,
+        automaton: Automaton | None = None,
         mode: Literal["relaxed", "standard", "plain", "rabin"] = "relaxed",
         reward: Literal["multi-discount", "paper"] = "multi-discount",
         beta: float = 1.0,
@@ -253,6 +253,10 @@ class RelaxedProduct:
         gamma_b: float = 0.9,
         r_acc: float = 10.0,
         max_pairs: int = ...,
+        *,
+        soft: Automaton | None = None,
+        hard: str | Formula | Automaton | None = None,
+        hard_penalty: float | None = None,
     ) -> RelaxedProduct: ...
     @property
     def num_states(self) -> int:
@@ -295,8 +299,21 @@ class RelaxedProduct:
         """The automaton."""
     def decode(self, x: int) -> tuple[int, int, int, int]:
         """``(s, label_index, q, frontier)`` of a product state."""
-    def encode(self, s: int, label: int, q: int, frontier: int) -> int:
+    def encode(self, s: int, label: int, q: int, frontier: int, hard: int = 0) -> int:
         """The product state of its parts."""
+    def hard_state(self, x: int) -> int:
+        """The hard task's monitor state of a product state."""
+    def is_terminal(self, x: int) -> bool:
+        """Whether the hard task rejects the label of a product state."""
+    @property
+    def hard(self) -> Automaton | None:
+        """The hard task's monitor, or None."""
+    @property
+    def hard_penalty(self) -> float | None:
+        """Penalty of a hard violation, or None."""
+    @property
+    def num_hard_states(self) -> int:
+        """States of the hard task's monitor (1 without one)."""
     def label_names(self, s: int, label: int) -> list[str]:
         """AP names of a label of an MDP state."""
     def row(self, x: int) -> tuple[int, int]:
@@ -510,6 +527,9 @@ class Evaluation:
     def violation_rate(self) -> float:
         """Long-run average violation cost per step."""
     @property
+    def p_hard_violation(self) -> float:
+        """Probability of violating the hard task."""
+    @property
     def value(self) -> float:
         """Discounted training return from the start."""
     @property
@@ -544,7 +564,12 @@ class Guidance:
         """A human-readable account of the bounds and which one binds."""
 
 def feasibility(
-    mdp: MDP, automaton: Automaton, *, epsilon: float = ..., max_states: int = ...
+    mdp: MDP,
+    automaton: Automaton,
+    *,
+    hard: str | Formula | Automaton | None = None,
+    epsilon: float = ...,
+    max_states: int = ...,
 ) -> Feasibility:
     """max Pr(φ) over all policies (maximal end components, interval iteration)."""
 

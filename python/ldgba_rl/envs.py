@@ -28,37 +28,36 @@ _SEED_MOD = 2**64
 
 
 def _product_inputs(p: RelaxedProduct) -> tuple[Any, ...]:
-    """What rebuilds `p`: the product itself does not pickle, its MDP (JSON) and automaton
-    (HOA with ε-edges kept) do, and the build is deterministic."""
-    return (
-        p.mdp,
-        p.automaton.to_hoa(epsilon="keep"),
-        p.mode,
-        p.reward,
-        p.beta,
-        p.gamma,
-        p.gamma_b,
-        p.r_acc,
-        max(p.num_pairs, 1 << 27),
+    """What rebuilds `p`: the product itself does not pickle, its MDP (JSON) and automata
+    (HOA with ε-edges kept; the hard task's monitor, if any) do, and the build is
+    deterministic."""
+    params = (p.mode, p.reward, p.beta, p.gamma, p.gamma_b, p.r_acc, max(p.num_pairs, 1 << 27))
+    hard = p.hard.to_hoa() if p.hard is not None else None
+    return (p.mdp, p.automaton.to_hoa(epsilon="keep"), params, hard, p.hard_penalty)
+
+
+def _rebuild(
+    mdp: MDP, hoa: str, params: tuple[Any, ...], hard: str | None, penalty: float | None
+) -> RelaxedProduct:
+    monitor = Automaton.from_hoa(hard) if hard is not None else None
+    return RelaxedProduct(
+        mdp, Automaton.from_hoa(hoa), *params, hard=monitor, hard_penalty=penalty
     )
-
-
-def _rebuild(mdp: MDP, hoa: str, *params: Any) -> RelaxedProduct:
-    return RelaxedProduct(mdp, Automaton.from_hoa(hoa), *params)
 
 
 def _observation_space(p: RelaxedProduct, max_labels: int, kind: str) -> spaces.Space[Any]:
     if kind == "discrete":
         return spaces.Discrete(p.num_states)
     if kind == "dict":
-        return spaces.Dict(
-            {
-                "s": spaces.Discrete(p.num_mdp_states),
-                "l": spaces.Discrete(max_labels),
-                "q": spaces.Discrete(p.num_automaton_states),
-                "T": spaces.MultiBinary(p.num_acceptance_sets),
-            }
-        )
+        parts: dict[str, spaces.Space[Any]] = {
+            "s": spaces.Discrete(p.num_mdp_states),
+            "l": spaces.Discrete(max_labels),
+            "q": spaces.Discrete(p.num_automaton_states),
+            "T": spaces.MultiBinary(p.num_acceptance_sets),
+        }
+        if p.hard is not None:
+            parts["h"] = spaces.Discrete(p.num_hard_states)
+        return spaces.Dict(parts)
     raise ValueError(f"observation must be 'discrete' or 'dict', not {kind!r}")
 
 
@@ -112,12 +111,15 @@ class ProductEnv(gym.Env[Any, np.int64]):
         if self.observation == "discrete":
             return np.int64(x)
         s, l, q, t = self.product.decode(x)
-        return {
+        obs = {
             "s": np.int64(s),
             "l": np.int64(l),
             "q": np.int64(q),
             "T": _frontier_bits(t, self.product.num_acceptance_sets),
         }
+        if self.product.hard is not None:
+            obs["h"] = np.int64(self.product.hard_state(x))
+        return obs
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -229,12 +231,15 @@ class VectorProductEnv(VectorEnv[Any, Any, Any]):
         if self.observation == "discrete":
             return x
         parts = np.array([self.product.decode(int(v)) for v in x], dtype=np.int64)
-        return {
+        obs = {
             "s": parts[:, 0].copy(),
             "l": parts[:, 1].copy(),
             "q": parts[:, 2].copy(),
             "T": ((parts[:, 3:4] & self._bits) != 0).astype(np.int8),
         }
+        if self.product.hard is not None:
+            obs["h"] = np.array([self.product.hard_state(int(v)) for v in x], dtype=np.int64)
+        return obs
 
     def reset(
         self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None

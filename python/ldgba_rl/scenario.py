@@ -91,7 +91,7 @@ _LABELS = (
 
 Rule = tuple[Callable[[Any], bool], str]
 
-_TOP: dict[str, Rule] = {"name": _STR, "description": _STR, "formula": _STR,
+_TOP: dict[str, Rule] = {"name": _STR, "description": _STR, "formula": _STR, "hard": _STR,
                          "mdp": _TABLE, "train": _TABLE, "paper": _TABLE}
 _GRID: dict[str, Rule] = {"kind": _STR, "map": _STR, "legend": _LABELS, "refine": _int_at_least(1)}
 _MDP: dict[str, dict[str, Rule]] = {
@@ -113,7 +113,7 @@ _TRAIN: dict[str, Rule] = {
     "reward": ((lambda v: v in REWARDS), "one of " + ", ".join(f"'{r}'" for r in REWARDS)),
     "beta": _NONNEG, "gamma": _OPEN01, "gamma_b": _OPEN01, "r_acc": _FINITE,
     "random_start": _BOOL, "zero_cost_exploration": _PROB,
-    "exploration": _TABLE, "learning_rate": _TABLE,
+    "exploration": _TABLE, "learning_rate": _TABLE, "hard_penalty": _NONNEG,
 }
 _TRAIN_DEFAULTS: dict[str, Any] = {
     "seed": 0, "mode": "relaxed", "reward": "multi-discount", "beta": 1.0, "gamma": 0.999,
@@ -156,6 +156,8 @@ class Scenario:
     """The paper's parameters (``beta``, ``gamma``, ``r_acc``, ``horizon``, ``episodes``)."""
     description: str = ""
     """Free text."""
+    hard: str | None = None
+    """A hard safety task (LTL), never relaxed; ``None`` for none."""
     source: str = "<string>"
     """Where the scenario was read from, for messages."""
 
@@ -229,6 +231,9 @@ class Scenario:
                 raise fail(f"train.{e}", "train", which) from None
         paper = dict(data.get("paper", {}))
         check(paper, "paper", _PAPER)
+        if "hard_penalty" in params and "hard" not in data:
+            raise fail("train.hard_penalty needs a hard task (the top-level key 'hard')",
+                       "train", "hard_penalty")
         return cls(
             name=data.get("name", name),
             formula=data["formula"],
@@ -236,6 +241,7 @@ class Scenario:
             train_params=params,
             paper=paper,
             description=data.get("description", ""),
+            hard=data.get("hard"),
             source=source,
         )
 
@@ -287,8 +293,12 @@ class Scenario:
         params = self.product_params(reward, beta)
         model = mdp or self.mdp()
         task = self.automaton()
-        with _located(self.source):
-            return RelaxedProduct(model, task, **params)
+        if self.hard is None:
+            with _located(self.source):
+                return RelaxedProduct(model, task, **params)
+        with _located(f"{self.source}: hard"):
+            return RelaxedProduct(model, task, **params, hard=self.hard,
+                                  hard_penalty=self.train_params.get("hard_penalty"))
 
     def train(
         self,
@@ -344,6 +354,8 @@ class Scenario:
         if self.description:
             doc["description"] = self.description
         doc["formula"] = self.formula
+        if self.hard is not None:
+            doc["hard"] = self.hard
         doc["mdp"] = self.mdp_spec
         doc["train"] = self.train_params
         if self.paper:

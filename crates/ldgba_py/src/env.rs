@@ -154,8 +154,9 @@ impl PyEnvBatch {
             let st = self.product.step(self.state[i], u, &mut self.rngs[i]);
             self.state[i] = st.next;
             self.elapsed[i] = self.elapsed[i].saturating_add(1);
-            // Only the standard product has states without allowed moves.
-            let terminated = !self.refresh_mask(i);
+            // The standard product has states without allowed moves; a hard task has terminal
+            // states.
+            let terminated = !self.refresh_mask(i) || st.terminal;
             let truncated = !terminated && self.horizon > 0 && self.elapsed[i] >= self.horizon;
             self.ended[i] = terminated || truncated;
             c.next.push(i64::from(st.next));
