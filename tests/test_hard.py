@@ -126,3 +126,29 @@ def test_scenario_hard_key(tmp_path: Path) -> None:
         L.Scenario.from_text(bad)
     with_penalty = sc.to_toml().replace("[train]\n", "[train]\nhard_penalty = 5.0\n")
     assert L.Scenario.from_text(with_penalty).product().hard_penalty == 5.0
+
+
+def test_cli_check_and_report_with_a_hard_task(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import json
+
+    from ldgba_rl.cli import main
+
+    # φ1 with G !obs soft and with it hard have the same max Pr on case 1.
+    assert main(["check", "case1", SOFT, "--hard", "G !obs"]) == 0
+    both = json.loads(capsys.readouterr().out)
+    assert main(["check", "case1"]) == 0
+    assert both["max_p_phi"] == pytest.approx(json.loads(capsys.readouterr().out)["max_p_phi"])
+    assert main(["check", "case3b_hard"]) == 0
+    assert json.loads(capsys.readouterr().out)["max_p_phi"] == 0.0
+    with pytest.raises(SystemExit) as stop:
+        main(["check", "case1", "--hard", "GF obs"])
+    assert stop.value.code == 2
+    assert "not a safety property" in capsys.readouterr().err
+    # A trained run's report carries the hard-violation probability of its policy.
+    run = tmp_path / "run"
+    assert main(["train", "case3b_hard", "--episodes", "3000", "--out", str(run),
+                 "--no-progress"]) == 0
+    block = json.loads((run / "report.json").read_text())["exact"]
+    assert 0.0 <= block["p_hard_violation"] <= 1.0

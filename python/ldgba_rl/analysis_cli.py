@@ -30,6 +30,8 @@ def add_check(sub: Any) -> None:
                    help="an MDP JSON file, or a scenario (TOML file or shipped name)")
     p.add_argument("formula", nargs="?", metavar="FORMULA",
                    help="the LTL formula, or a .hoa file (default: the scenario's formula)")
+    p.add_argument("--hard", metavar="FORMULA",
+                   help="a hard safety task too: max Pr of both (default: the scenario's)")
     p.set_defaults(run=_run_check)
 
 
@@ -54,18 +56,19 @@ def _read(path: Path, what: str) -> str:
         raise AnalysisCliError(f"cannot read {what} {str(path)!r}: not UTF-8 ({e.reason})") from None
 
 
-def _model(name: str) -> tuple[MDP, str | None]:
-    """The MDP and, for a scenario, its formula."""
+def _model(name: str) -> tuple[MDP, str | None, str | None]:
+    """The MDP and, for a scenario, its formula and hard task."""
     path = scenarios.find(name)
     if path.suffix == ".toml":
         sc = Scenario.from_toml(path)
-        return sc.mdp(), sc.formula
-    return MDP.from_json(_read(path, "MDP file")), None
+        return sc.mdp(), sc.formula, sc.hard
+    return MDP.from_json(_read(path, "MDP file")), None, None
 
 
 def _run_check(args: argparse.Namespace, out: TextIO) -> int:
-    mdp, default = _model(args.model)
+    mdp, default, scenario_hard = _model(args.model)
     formula = args.formula if args.formula is not None else default
+    hard = args.hard if args.hard is not None else scenario_hard
     if formula is None:
         raise AnalysisCliError("check needs a FORMULA for an MDP file")
     path = Path(formula)
@@ -73,7 +76,7 @@ def _run_check(args: argparse.Namespace, out: TextIO) -> int:
         aut = Automaton.from_hoa(_read(path, "HOA file"))
     else:
         aut = Automaton.from_ltl(formula)
-    print(json.dumps(exact.check(mdp, aut)), file=out)
+    print(json.dumps(exact.check(mdp, aut, hard)), file=out)
     return 0
 
 

@@ -21,9 +21,10 @@ EXACT_KEYS = (
 """The keys of the ``exact`` block of ``report.json`` (the issue fixes them)."""
 
 
-def check(mdp: MDP, automaton: Automaton) -> dict[str, Any]:
-    """Feasibility of the task on the MDP: what ``ldgba-rl check`` prints."""
-    f = feasibility(mdp, automaton)
+def check(mdp: MDP, automaton: Automaton, hard: str | None = None) -> dict[str, Any]:
+    """Feasibility of the task (and the hard task, if any) on the MDP: what ``ldgba-rl
+    check`` prints."""
+    f = feasibility(mdp, automaton, hard=hard)
     return {
         "max_p_phi": f.max_p_phi,
         "feasible": f.feasible,
@@ -41,7 +42,9 @@ def exact(policy: Policy) -> dict[str, Any]:
     product = policy.product
     ev = evaluate(product, policy)
     opt = compare_optimum(product, policy=policy)
-    feas = feasibility(product.mdp, product.automaton)
+    # With a hard task, max Pr of both tasks (its monitor is the product's).
+    feas = feasibility(product.mdp, product.automaton, hard=product.hard)
+    extra = {} if product.hard is None else {"p_hard_violation": ev.p_hard_violation}
     return {
         "p_accept": ev.p_accept,
         "p_exact": ev.p_exact,
@@ -55,5 +58,6 @@ def exact(policy: Policy) -> dict[str, Any]:
         "fraction_optimal_actions": opt["fraction_optimal_actions"],
         "chain_states": ev.states,
         "product_states": product.num_states,
+        **extra,
         "seconds": round(time.perf_counter() - start, 4),
     }
