@@ -336,6 +336,7 @@ class Trainer:
         learning_rate: _Schedule | None = None,
         random_start: bool = True,
         zero_cost_exploration: float = 0.5,
+        counterfactual: bool = False,
     ) -> Trainer: ...
     def save_checkpoint(self, path: _Path) -> None:
         """Write the run's complete state atomically; raises ``CheckpointError``."""
@@ -355,6 +356,9 @@ class Trainer:
     @property
     def steps_done(self) -> int:
         """Steps taken so far."""
+    @property
+    def updates_done(self) -> int:
+        """Q-updates so far (steps plus counterfactual updates)."""
     @property
     def episodes_done(self) -> int:
         """Episodes completed so far."""
@@ -385,12 +389,16 @@ class TrainerGroup:
         learning_rate: _Schedule | None = None,
         random_start: bool = True,
         zero_cost_exploration: float = 0.5,
+        counterfactual: bool = False,
     ) -> TrainerGroup: ...
     def run(self, n: int, threads: int | None = None) -> int:
         """Run up to ``n`` more episodes of every run; returns the episodes advanced."""
     @property
     def steps_done(self) -> int:
         """Total steps of all runs."""
+    @property
+    def updates_done(self) -> int:
+        """Total Q-updates of all runs."""
     @property
     def episodes_done(self) -> int:
         """Episodes completed by every run."""

@@ -1,6 +1,7 @@
 """``ldgba-rl bench lcrl-grid``: training throughput on the LCRL-compatible slippery grid.
 
-Prints one JSON line ``{"steps", "seconds", "steps_per_second", "threads", "peak_rss_mb"}``.
+Prints one JSON line ``{"steps", "seconds", "steps_per_second", "threads", "peak_rss_mb"}``;
+with ``--counterfactual`` also ``"updates"`` and ``"updates_per_second"``.
 ``--threads T`` trains T independent seeds (``seed`` … ``seed + T - 1``) at once, so the
 figure is the total throughput of T runs; ``seconds`` is the wall time of the training loop
 only (building the grid, the automaton and the product is not timed). The product uses
@@ -60,6 +61,8 @@ def add_bench(sub: Any, positive_int: Callable[[str], int]) -> None:
     p.add_argument(
         "--threads", type=positive_int, default=1, metavar="T", help="independent seeds at once"
     )
+    p.add_argument("--counterfactual", action="store_true",
+                   help="counterfactual updates (reports updates/s too)")
     p.set_defaults(run=run_bench)
 
 
@@ -81,7 +84,8 @@ def bench_product(size: int, slip: float) -> RelaxedProduct:
 
 
 def bench_lcrl_grid(
-    size: int, episodes: int, horizon: int, slip: float, seed: int, threads: int
+    size: int, episodes: int, horizon: int, slip: float, seed: int, threads: int,
+    counterfactual: bool = False,
 ) -> dict[str, Any]:
     """Train ``threads`` seeds on the grid and return the throughput figures."""
     product = bench_product(size, slip)
@@ -92,17 +96,23 @@ def bench_lcrl_grid(
         threads=threads,
         episodes=episodes,
         horizon=horizon,
+        counterfactual=counterfactual,
         progress=False,
     )
     steps = sum(r.steps for r in results)
     seconds = results[0].seconds
-    return {
+    figures = {
         "steps": steps,
         "seconds": seconds,
         "steps_per_second": steps / seconds if seconds > 0 else 0.0,
         "threads": threads,
         "peak_rss_mb": round(peak_rss_mb(), 1),
     }
+    if counterfactual:
+        updates = sum(r.updates for r in results)
+        figures["updates"] = updates
+        figures["updates_per_second"] = updates / seconds if seconds > 0 else 0.0
+    return figures
 
 
 def run_bench(args: argparse.Namespace, out: TextIO) -> None:
@@ -110,6 +120,7 @@ def run_bench(args: argparse.Namespace, out: TextIO) -> None:
     if args.seed + args.threads > 2**64:
         raise LdgbaError("seed + threads must stay below 2^64")
     figures = bench_lcrl_grid(
-        args.size, args.episodes, args.horizon, args.slip, args.seed, args.threads
+        args.size, args.episodes, args.horizon, args.slip, args.seed, args.threads,
+        args.counterfactual,
     )
     out.write(json.dumps(figures) + "\n")

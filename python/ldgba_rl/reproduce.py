@@ -13,7 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -101,7 +101,8 @@ def run_curve(sc: Scenario, variant: str, reward: str, seed: int, episodes: int,
     trainer = Trainer(product, episodes=episodes, horizon=t["horizon"], seed=seed,
                       exploration=t["exploration"], learning_rate=t["learning_rate"],
                       random_start=t["random_start"],
-                      zero_cost_exploration=t["zero_cost_exploration"])
+                      zero_cost_exploration=t["zero_cost_exploration"],
+                      counterfactual=t["counterfactual"])
     curve = Curve(sc.name, variant, reward, seed)
     while not trainer.finished:
         start = time.perf_counter()
@@ -155,11 +156,15 @@ def run_all(cases: Sequence[str], variants: Sequence[str], rewards: Sequence[str
 
 
 def table1(sizes: Sequence[str], seeds: Sequence[int], episodes: int, every: int,
-           workers: int, say: Callable[[str], None] = print) -> list[dict[str, Any]]:
-    """Table I: φ1 on the larger grids, E-LDGBA with the default objective."""
+           workers: int, say: Callable[[str], None] = print,
+           counterfactual: bool = False) -> list[dict[str, Any]]:
+    """Table I: φ1 on the larger grids, E-LDGBA with the default objective (and, with
+    `counterfactual`, counterfactual updates)."""
     rows = []
     for name in sizes:
         sc = Scenario.from_toml(scenarios.path(name))
+        if counterfactual:
+            sc = replace(sc, train_params={**sc.train_params, "counterfactual": True})
         product = build(sc, "e-ldgba", "multi-discount")
         ref = Reference(0.0, 1.0, 1.0)
         with ThreadPoolExecutor(max_workers=workers) as pool:
@@ -169,6 +174,8 @@ def table1(sizes: Sequence[str], seeds: Sequence[int], episodes: int, every: int
         done = [c.success_episode for c in curves if c.success_episode is not None]
         rows.append({
             "scenario": name,
+            "counterfactual": counterfactual,
+            "episodes": episodes,
             "mdp_states": product.num_mdp_states,
             "product_states": product.num_states,
             "pairs": product.num_pairs,

@@ -143,12 +143,14 @@ def _markdown(cfg: dict[str, Any], curves: list[R.Curve], refs: dict[str, R.Refe
                 f"{_mean_std([c.violation_rate[-1] for c in group])} | "
                 f"{np.mean([c.seconds for c in group]):.1f} |")
     lines += ["", "## Table I (φ1, E-LDGBA, multi-discount)", "",
-              "| grid | MDP states | product states | pairs | successes | episodes to p_exact ≥ 0.99 "
-              "(median, max) | final p_exact | s per run | paper |", "|---|---|---|---|---|---|---|---|---|"]
+              "| grid | updates | episodes run | MDP states | product states | pairs | successes | "
+              "episodes to p_exact ≥ 0.99 (median, max) | final p_exact | s per run | paper |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     paper = {"table1_15": "30 000", "table1_25": "50 000", "table1_40": "100 000"}
     for r in table:
         lines.append(
-            f"| {r['scenario']} | {r['mdp_states']} | {r['product_states']} | {r['pairs']} | "
+            f"| {r['scenario']} | {'counterfactual' if r.get('counterfactual') else 'real only'} | "
+            f"{r.get('episodes', '-')} | {r['mdp_states']} | {r['product_states']} | {r['pairs']} | "
             f"{r['succeeded']} | {r['episodes_median']}, {r['episodes_max']} | "
             f"{r['final_p_exact_mean']:.4f} | {r['seconds_mean']:.1f} | {paper.get(r['scenario'], '-')} |")
     if plots:
@@ -186,6 +188,10 @@ def _run(args: argparse.Namespace, out: TextIO) -> int:
         sc = Scenario.from_toml(R.scenarios.path(name))
         n = int(t_eps or sc.train_params["episodes"])
         table += R.table1([name], seeds, n, every(n), args.workers, say)
+        # Counterfactual updates, on the paper's own budget for the grid.
+        n_cf = int(t_eps or sc.paper.get("episodes", n))
+        table += R.table1([name], seeds, n_cf, every(n_cf), args.workers, say,
+                          counterfactual=True)
     folder = Path(args.out)
     plots = _plots(folder / "reproduction", curves)
     text = _markdown(cfg, curves, refs, table, plots, time.perf_counter() - start)

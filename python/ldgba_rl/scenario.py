@@ -114,10 +114,12 @@ _TRAIN: dict[str, Rule] = {
     "beta": _NONNEG, "gamma": _OPEN01, "gamma_b": _OPEN01, "r_acc": _FINITE,
     "random_start": _BOOL, "zero_cost_exploration": _PROB,
     "exploration": _TABLE, "learning_rate": _TABLE, "hard_penalty": _NONNEG,
+    "counterfactual": _BOOL,
 }
 _TRAIN_DEFAULTS: dict[str, Any] = {
     "seed": 0, "mode": "relaxed", "reward": "multi-discount", "beta": 1.0, "gamma": 0.999,
     "gamma_b": 0.9, "r_acc": 10.0, "random_start": True, "zero_cost_exploration": 0.5,
+    "counterfactual": False,
     "exploration": DEFAULT_EXPLORATION, "learning_rate": DEFAULT_LEARNING_RATE,
 }
 _PAPER: dict[str, Rule] = {"beta": _NONNEG, "gamma": _OPEN01, "r_acc": _FINITE,
@@ -321,6 +323,7 @@ class Scenario:
             learning_rate=t["learning_rate"],
             random_start=t["random_start"],
             zero_cost_exploration=t["zero_cost_exploration"],
+            counterfactual=t["counterfactual"],
             progress=progress,
             **options,
         )

@@ -23,7 +23,8 @@ from ldgba_rl.scenario import Scenario
 BACKENDS = ("threads", "ray")
 
 SWEEPABLE = ("episodes", "horizon", "mode", "reward", "beta", "gamma", "gamma_b", "r_acc",
-             "random_start", "zero_cost_exploration", "exploration", "learning_rate")
+             "random_start", "zero_cost_exploration", "exploration", "learning_rate",
+             "counterfactual")
 """``[train]`` keys a sweep may vary (the seed has its own argument)."""
 
 TIMING = ("seconds", "steps_per_second", "exact.seconds")

@@ -64,6 +64,8 @@ class TrainResult:
     """Whether Ctrl-C stopped the run early."""
     product: RelaxedProduct | None = field(default=None, repr=False)
     """The product learned on."""
+    updates: int = 0
+    """Q-updates made: the steps, plus the counterfactual ones when enabled."""
 
     @property
     def steps_per_second(self) -> float:
@@ -107,6 +109,7 @@ def _result(
         config=config,
         interrupted=interrupted,
         product=product,
+        updates=trainer.updates_done,
     )
 
 
@@ -148,6 +151,7 @@ def train(
     learning_rate: Schedule | None = None,
     random_start: bool = True,
     zero_cost_exploration: float = 0.5,
+    counterfactual: bool = False,
     progress: bool = True,
     chunk_episodes: int | None = None,
     checkpoint: str | os.PathLike[str] | None = None,
@@ -167,6 +171,9 @@ def train(
     `checkpoint_every` episodes (default: a tenth of the run), on Ctrl-C and at the end;
     `resume` continues from such a file, and the final Q-table is then bit-identical to an
     uninterrupted run with the same seed. The other arguments must match the checkpoint's.
+
+    With `counterfactual`, every real move also updates the other automaton states,
+    frontiers and edges with the same MDP action and sampled successor.
     """
     if checkpoint_every is not None and (
         isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, int)
@@ -181,6 +188,7 @@ def train(
         "learning_rate": DEFAULT_LEARNING_RATE if learning_rate is None else learning_rate,
         "random_start": random_start,
         "zero_cost_exploration": zero_cost_exploration,
+        "counterfactual": counterfactual,
     }
     trainer = Trainer(product, **hyper)
     if resume is not None:
@@ -243,6 +251,7 @@ def train_many(
     learning_rate: Schedule | None = None,
     random_start: bool = True,
     zero_cost_exploration: float = 0.5,
+    counterfactual: bool = False,
     progress: bool = True,
     chunk_episodes: int | None = None,
 ) -> list[TrainResult]:
@@ -264,6 +273,7 @@ def train_many(
         learning_rate=DEFAULT_LEARNING_RATE if learning_rate is None else learning_rate,
         random_start=random_start,
         zero_cost_exploration=zero_cost_exploration,
+        counterfactual=counterfactual,
     )
     workers = threads if threads is not None else (os.cpu_count() or 1)
     # The speed measured is that of the whole group: scale the chunk so each takes the same time.

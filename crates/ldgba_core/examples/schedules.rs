@@ -63,6 +63,7 @@ fn main() {
                 random_start,
                 zero_cost_exploration: zero,
                 seed,
+                counterfactual: false,
             }
         };
         let mut t = Trainer::new(p.clone(), cfg).expect("config");

@@ -246,6 +246,8 @@ pub struct Hyper<'a, 'py> {
     pub random_start: bool,
     /// Probability that exploration draws among zero-cost moves.
     pub zero_cost_exploration: f64,
+    /// Counterfactual updates after every real move.
+    pub counterfactual: bool,
 }
 
 impl Hyper<'_, '_> {
@@ -259,6 +261,7 @@ impl Hyper<'_, '_> {
             random_start: self.random_start,
             zero_cost_exploration: self.zero_cost_exploration,
             seed,
+            counterfactual: self.counterfactual,
         };
         cfg.validate().map_err(TrainError::new_err)?;
         Ok(cfg)
@@ -275,6 +278,7 @@ pub fn config_dict<'py>(py: Python<'py>, c: &TrainConfig) -> PyResult<Bound<'py,
     d.set_item("learning_rate", learning_rate_dict(py, &c.learning_rate)?)?;
     d.set_item("random_start", c.random_start)?;
     d.set_item("zero_cost_exploration", c.zero_cost_exploration)?;
+    d.set_item("counterfactual", c.counterfactual)?;
     Ok(d)
 }
 

@@ -81,7 +81,7 @@ impl PyTrainer {
     #[new]
     #[pyo3(signature = (
         product, *, episodes, horizon, seed=0, exploration=None, learning_rate=None,
-        random_start=true, zero_cost_exploration=0.5
+        random_start=true, zero_cost_exploration=0.5, counterfactual=false
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -93,6 +93,7 @@ impl PyTrainer {
         learning_rate: Option<&Bound<'_, PyAny>>,
         random_start: bool,
         zero_cost_exploration: f64,
+        counterfactual: bool,
     ) -> PyResult<Self> {
         let hyper = Hyper {
             episodes,
@@ -101,6 +102,7 @@ impl PyTrainer {
             learning_rate,
             random_start,
             zero_cost_exploration,
+            counterfactual,
         };
         let cfg = hyper.config(self::seed(seed)?)?;
         check_training_memory(product.core(), 1).map_err(CoreError::Memory)?;
@@ -137,6 +139,12 @@ impl PyTrainer {
     #[getter]
     fn steps_done(&self) -> u64 {
         self.inner.steps_done()
+    }
+
+    /// Q-updates so far (the steps, plus counterfactual updates when enabled).
+    #[getter]
+    fn updates_done(&self) -> u64 {
+        self.inner.updates_done()
     }
 
     /// Episodes completed so far.
@@ -197,7 +205,7 @@ impl PyTrainerGroup {
     #[new]
     #[pyo3(signature = (
         product, *, seeds, episodes, horizon, exploration=None, learning_rate=None,
-        random_start=true, zero_cost_exploration=0.5
+        random_start=true, zero_cost_exploration=0.5, counterfactual=false
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -209,6 +217,7 @@ impl PyTrainerGroup {
         learning_rate: Option<&Bound<'_, PyAny>>,
         random_start: bool,
         zero_cost_exploration: f64,
+        counterfactual: bool,
     ) -> PyResult<Self> {
         let hyper = Hyper {
             episodes,
@@ -217,6 +226,7 @@ impl PyTrainerGroup {
             learning_rate,
             random_start,
             zero_cost_exploration,
+            counterfactual,
         };
         check_training_memory(product.core(), seeds.len()).map_err(CoreError::Memory)?;
         let inner = seeds
@@ -255,6 +265,12 @@ impl PyTrainerGroup {
     #[getter]
     fn steps_done(&self) -> u64 {
         self.inner.iter().map(Trainer::steps_done).sum()
+    }
+
+    /// Total Q-updates of all runs so far.
+    #[getter]
+    fn updates_done(&self) -> u64 {
+        self.inner.iter().map(Trainer::updates_done).sum()
     }
 
     /// Episodes completed by every run (the least of them).

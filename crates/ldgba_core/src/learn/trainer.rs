@@ -10,6 +10,7 @@ use rand_pcg::Pcg64Mcg;
 use std::sync::Arc;
 
 mod checkpoint;
+mod counterfactual;
 pub use checkpoint::{CheckpointError, CHECKPOINT_FORMAT, CHECKPOINT_VERSION};
 
 /// Hyper-parameters of a training run.
@@ -29,6 +30,11 @@ pub struct TrainConfig {
     pub zero_cost_exploration: f64,
     /// Seed of the run's random stream.
     pub seed: u64,
+    /// Counterfactual updates: after each real move, also update every other (automaton
+    /// state, frontier, edge) with the same MDP action and sampled successor (sound because
+    /// the MDP's transition does not depend on them; Toro Icarte et al., JAIR 2022).
+    #[serde(default)]
+    pub counterfactual: bool,
 }
 
 impl Default for TrainConfig {
@@ -45,6 +51,7 @@ impl Default for TrainConfig {
             random_start: true,
             zero_cost_exploration: 0.5,
             seed: 0,
+            counterfactual: false,
         }
     }
 }
@@ -60,6 +67,7 @@ impl TrainConfig {
             random_start: true,
             zero_cost_exploration: 0.0,
             seed,
+            counterfactual: false,
         }
     }
 
@@ -109,6 +117,8 @@ pub struct Trainer {
     rng: Pcg64Mcg,
     episode: u64,
     steps: u64,
+    /// Q-updates so far (one per step, more with counterfactual updates).
+    updates: u64,
     stats: EpisodeStats,
 }
 
@@ -146,6 +156,7 @@ impl Trainer {
             cfg,
             episode: 0,
             steps: 0,
+            updates: 0,
             stats: EpisodeStats::default(),
         })
     }
@@ -180,6 +191,11 @@ impl Trainer {
         self.steps
     }
 
+    /// Q-updates so far: the steps, plus the counterfactual updates when enabled.
+    pub fn updates_done(&self) -> u64 {
+        self.updates
+    }
+
     /// Whether all configured episodes have run.
     pub fn finished(&self) -> bool {
         self.episode >= self.cfg.episodes
@@ -201,7 +217,9 @@ impl Trainer {
     }
 
     fn episode_once(&mut self) {
-        let p = &*self.product;
+        // A handle of our own, so that `p` does not borrow `self` across the updates.
+        let product = Arc::clone(&self.product);
+        let p = &*product;
         let eps = self.cfg.exploration.at(self.episode, self.cfg.episodes);
         let zero = self.cfg.zero_cost_exploration;
         let standard = p.mode == ProductMode::Standard;
@@ -210,6 +228,7 @@ impl Trainer {
         // neighbouring trainer of `run_parallel`'s slice (false sharing between threads).
         let mut rng = self.rng.clone();
         let mut steps = 0u64;
+        let mut extra = 0u64;
         let (mut sl, mut q, mut fr) = p.sample_start_parts(&mut rng, self.cfg.random_start);
         let (mut x, mut off, mut len) = p.locate(sl, q, fr);
         let (mut ret, mut acc, mut viol, mut rounds) = (0.0, 0u32, 0.0, 0u32);
@@ -232,26 +251,16 @@ impl Trainer {
             let (x2, off2, len2) = p.locate(mv.sl, mv.q, mv.frontier);
             // Sinks are never updated, so their cached value stays 0.
             let next_value = self.vmax[x2 as usize];
-            let i = off + u as usize;
-            let n = self.visits[i].saturating_add(1);
-            self.visits[i] = n;
-            let a = match self.alpha.get(n as usize) {
-                Some(&a) => a,
-                None => self.cfg.learning_rate.at(n),
+            let step = Update {
+                x,
+                off,
+                len,
+                u,
+                target: mv.reward + mv.discount * next_value,
             };
-            let target = mv.reward + mv.discount * next_value;
-            let v = self.q[i] + a * (target - self.q[i]);
-            self.q[i] = v;
-            let xi = x as usize;
-            if v > self.vmax[xi] || (v == self.vmax[xi] && self.amax[xi] == u) {
-                self.vmax[xi] = v;
-                self.amax[xi] = u;
-            } else if self.amax[xi] == u {
-                // The best action got worse: find the new best (ties at random).
-                let row = &self.q[off..off + len as usize];
-                let b = argmax(p, x, row, standard, &mut rng);
-                self.amax[xi] = b;
-                self.vmax[xi] = row[b as usize];
+            self.update(p, step, standard, &mut rng);
+            if self.cfg.counterfactual && !mv.terminal {
+                extra += self.counterfactual(p, (sl, q, fr), u, mv.sl, standard, &mut rng);
             }
             ret += mv.reward;
             acc += mv.earned as u32;
@@ -266,11 +275,56 @@ impl Trainer {
         }
         self.rng = rng;
         self.steps += steps;
+        self.updates += steps + extra;
         self.stats.ret.push(ret);
         self.stats.accepting.push(acc);
         self.stats.violation.push(viol);
         self.stats.rounds.push(rounds);
         self.episode += 1;
+    }
+}
+
+/// One Q-update: row `off..off + len` of state `x`, action `u`, toward `target`.
+#[derive(Clone, Copy)]
+struct Update {
+    x: u32,
+    off: usize,
+    len: u32,
+    u: u32,
+    target: f64,
+}
+
+impl Trainer {
+    /// Apply one update with the visit-count learning rate and keep the cached row max.
+    #[inline]
+    fn update<R: Rng>(&mut self, p: &Product, up: Update, standard: bool, rng: &mut R) {
+        let Update {
+            x,
+            off,
+            len,
+            u,
+            target,
+        } = up;
+        let i = off + u as usize;
+        let n = self.visits[i].saturating_add(1);
+        self.visits[i] = n;
+        let a = match self.alpha.get(n as usize) {
+            Some(&a) => a,
+            None => self.cfg.learning_rate.at(n),
+        };
+        let v = self.q[i] + a * (target - self.q[i]);
+        self.q[i] = v;
+        let xi = x as usize;
+        if v > self.vmax[xi] || (v == self.vmax[xi] && self.amax[xi] == u) {
+            self.vmax[xi] = v;
+            self.amax[xi] = u;
+        } else if self.amax[xi] == u {
+            // The best action got worse: find the new best (ties at random).
+            let row = &self.q[off..off + len as usize];
+            let b = argmax(p, x, row, standard, rng);
+            self.amax[xi] = b;
+            self.vmax[xi] = row[b as usize];
+        }
     }
 }
 

@@ -124,7 +124,7 @@ impl Product {
     }
 
     #[inline]
-    fn frontier_of(&self, t: u32) -> u64 {
+    pub(crate) fn frontier_of(&self, t: u32) -> u64 {
         if self.n_t == 1 {
             self.all_sets
         } else {
@@ -203,7 +203,7 @@ impl Product {
     }
 
     #[inline]
-    fn n_moves(&self, q: u32) -> u32 {
+    pub(crate) fn n_moves(&self, q: u32) -> u32 {
         self.move_start[q as usize + 1] - self.move_start[q as usize]
     }
 
@@ -444,10 +444,17 @@ impl Product {
         )
     }
 
+    /// Number of MDP actions of the state of `sl`.
+    #[inline]
+    pub(crate) fn num_actions_sl(&self, sl: u32) -> u32 {
+        let s = self.sl_state[sl as usize] as usize;
+        self.act_start[s + 1] - self.act_start[s]
+    }
+
     /// Effect of automaton edge `edge` of `q` read under the label of `sl`: the target, the
     /// new frontier and the reward (the MDP successor is sampled or enumerated by the caller).
     #[inline]
-    fn edge_effect(&self, sl: u32, q: u32, frontier: u64, edge: u32) -> Moved {
+    pub(crate) fn edge_effect(&self, sl: u32, q: u32, frontier: u64, edge: u32) -> Moved {
         let m = (self.move_start[q as usize] + edge) as usize;
         let letter = self.lab_letter[sl as usize];
         let nm = self.n_moves(q);

@@ -89,6 +89,7 @@ impl Trainer {
             "rng": serde_json::to_string(&self.rng).unwrap_or_default(),
             "episode": self.episode,
             "steps": self.steps,
+            "updates": self.updates,
             "pairs": self.q.len(),
             "states": self.vmax.len(),
             "episodes_recorded": self.stats.ret.len(),
@@ -170,6 +171,9 @@ impl Trainer {
         let alpha = (0..ALPHA_TABLE)
             .map(|i| cfg.learning_rate.at((i as u32).max(1)))
             .collect();
+        let steps = v["steps"]
+            .as_u64()
+            .ok_or_else(|| fail("missing steps".into()))?;
         Ok(Trainer {
             product,
             cfg,
@@ -182,9 +186,9 @@ impl Trainer {
             episode: v["episode"]
                 .as_u64()
                 .ok_or_else(|| fail("missing episode".into()))?,
-            steps: v["steps"]
-                .as_u64()
-                .ok_or_else(|| fail("missing steps".into()))?,
+            steps,
+            // Files written before counterfactual updates existed had one update per step.
+            updates: v["updates"].as_u64().unwrap_or(steps),
             stats,
         })
     }

@@ -1,0 +1,61 @@
+//! Counterfactual updates: one real MDP transition teaches every automaton state, frontier
+//! and edge that could have taken the same MDP action from the same (state, label).
+//!
+//! The product's MDP part does not depend on the automaton part, so the sampled successor
+//! `(s', l')` is a sample for all of them; only the automaton move (deterministic given the
+//! edge) and the reward differ. ε-jumps are left to the real steps.
+
+use super::{Trainer, Update};
+use crate::product::Product;
+use rand::Rng;
+
+impl Trainer {
+    /// Update every (q', T', edge) other than the real one with MDP action `u / nm(q)` from
+    /// `sl` to the sampled `sl2`; returns the number of updates.
+    pub(super) fn counterfactual<R: Rng>(
+        &mut self,
+        p: &Product,
+        (sl, q, fr): (u32, u32, u64),
+        u: u32,
+        sl2: u32,
+        standard: bool,
+        rng: &mut R,
+    ) -> u64 {
+        let nm = p.n_moves(q);
+        let na = p.num_actions_sl(sl);
+        if u >= na * nm {
+            return 0;
+        }
+        let action = u / nm;
+        let mut count = 0;
+        for q2 in 0..p.num_automaton_states() {
+            let nm2 = p.n_moves(q2);
+            for t in 0..p.n_t {
+                let fr2 = p.frontier_of(t);
+                let (x, off, len) = p.locate(sl, q2, fr2);
+                for m in 0..nm2 {
+                    let u2 = action * nm2 + m;
+                    if q2 == q && fr2 == fr && u2 == u {
+                        continue;
+                    }
+                    let mv = p.edge_effect(sl, q2, fr2, m);
+                    if standard && mv.cost > 0 {
+                        continue;
+                    }
+                    let (x2, _, _) = p.locate(sl2, mv.q, mv.frontier);
+                    let target = mv.reward + mv.discount * self.vmax[x2 as usize];
+                    let up = Update {
+                        x,
+                        off,
+                        len,
+                        u: u2,
+                        target,
+                    };
+                    self.update(p, up, standard, rng);
+                    count += 1;
+                }
+            }
+        }
+        count
+    }
+}
