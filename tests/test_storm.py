@@ -167,3 +167,40 @@ def test_case1_max_p_phi_agrees_with_storm(formula: str, tmp_path: Path) -> None
     )
     storm_formula = f'({tree_text}) & (G (!"{export["labels"]["obs"]}"))'
     assert abs(f.max_p_phi - storm_max(export, "drn", storm_formula, tmp_path)) <= TOLERANCE
+
+
+def random_safety_tree(rng: random.Random, depth: int) -> Tree:
+    """A random formula of the syntactic safety fragment (literals, &, |, X, G, R)."""
+    if depth == 0 or rng.random() < 0.3:
+        leaf: Tree = ("ap", rng.choice(APS))
+        return ("!", leaf) if rng.random() < 0.5 else leaf
+    op = rng.choice(["X", "G", "&", "|", "R"])
+    if op in ("&", "|", "R"):
+        return (op, random_safety_tree(rng, depth - 1), random_safety_tree(rng, depth - 1))
+    return (op, random_safety_tree(rng, depth - 1))
+
+
+@pytest.mark.parametrize("case", range(12))
+def test_hard_task_feasibility_agrees_with_storm(case: int, tmp_path: Path) -> None:
+    # max Pr(soft ∧ hard) through the hard task's monitor against Storm on the conjunction.
+    rng = random.Random(5000 + case)
+    mdp = L.MDP.from_json(json.dumps(random_mdp(rng)))
+    export = L.export_mdp(mdp, "drn")
+    absent = set(export["absent"])
+    gone = {ap for ap, name in export["labels"].items() if name in absent}
+    checked = 0
+    while checked < 3:
+        soft, hard = random_tree(rng, 2), random_safety_tree(rng, 2)
+        try:
+            f = L.feasibility(mdp, L.Automaton.from_ltl(ours(soft)), hard=ours(hard))
+        except L.ProductError as e:
+            # Only an unsatisfiable hard task may be refused: the fragment is safety.
+            assert "no label sequence" in str(e), (ours(hard), e)
+            continue
+        folded = fold(("&", soft, hard), gone)
+        if isinstance(folded, bool):
+            expected = float(folded)
+        else:
+            expected = storm_max(export, "drn", storm(folded, export["labels"], absent), tmp_path)
+        assert abs(f.max_p_phi - expected) <= TOLERANCE, (ours(soft), ours(hard), f, expected)
+        checked += 1

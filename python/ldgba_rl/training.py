@@ -232,11 +232,13 @@ def _resumed(path: Path, fresh: Trainer, product: RelaxedProduct) -> Trainer:
         raise TrainError(f"{path}: the checkpoint was made with other parameters "
                          f"({', '.join(diff)}); resume with the same ones")
     def identity(p: RelaxedProduct) -> tuple[Any, ...]:
-        return (product_config(p), p.mdp.to_json(), p.automaton.to_hoa(epsilon="keep"))
+        hard = p.hard.to_hoa() if p.hard is not None else None
+        return (product_config(p), p.mdp.to_json(), p.automaton.to_hoa(epsilon="keep"),
+                hard, p.hard_penalty)
 
     if identity(trainer.product) != identity(product):
         raise TrainError(f"{path}: the checkpoint was made on another product (MDP, "
-                         "automaton, mode or reward parameters differ)")
+                         "automaton, hard task, mode or reward parameters differ)")
     return trainer
 
 

@@ -227,6 +227,10 @@ fn the_risky_corridor_costs_exactly_its_risk() {
     let safe = 0.8 * (1.0 - risk) / (1.0 - 0.2 * (1.0 - risk));
     assert!((ev.p_hard_violation - (1.0 - safe)).abs() < 1e-9, "{ev:?}");
     assert!((ev.p_accept - safe).abs() < 1e-9);
+    // The sink's classes see no acceptance set, whatever edge the policy names there.
+    let sinks: Vec<_> = ev.bsccs.iter().filter(|b| b.hard_violation).collect();
+    assert!(!sinks.is_empty());
+    assert!(sinks.iter().all(|b| b.marks == 0 && !b.accepting));
     // max Pr(GF goal ∧ G !obs) is the same crossing; without the hard task it is 1.
     let opts = FeasibilityOptions::default();
     let aut = translate("GF goal", &TranslateOptions::default()).unwrap();
@@ -282,9 +286,78 @@ fn policy_files_keep_the_hard_task() {
     };
     let back = Policy::from_json(&policy.to_json(), "test").unwrap();
     assert_eq!(back.product.hard, p.hard);
+    // A monitor must start in state 0: the product starts every monitor there.
+    let mut moved = p.hard.as_ref().unwrap().0.clone();
+    moved.initial = vec![1];
+    let spec = HardSpec {
+        monitor: moved,
+        penalty: None,
+    };
+    let aut = translate("GF goal", &TranslateOptions::default()).unwrap();
+    let err = Product::with_hard(
+        &corridor(0.3),
+        &aut,
+        Some(&spec),
+        ProductMode::Relaxed,
+        RewardConfig::default(),
+        DEFAULT_MAX_PAIRS,
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("start state"), "{err}");
     assert_eq!(back.product.num_states(), p.num_states());
     assert_eq!(
         evaluate(&back).unwrap().p_hard_violation,
         evaluate(&policy).unwrap().p_hard_violation
     );
+}
+
+#[test]
+fn the_default_penalty_makes_the_sink_worse_than_any_violation() {
+    // Staying in s0 violates the soft task at full cost on every step forever; one move
+    // reaches s1, which shows obs. The optimum must stay: the hard task comes first.
+    let stay = |s: u32| Choice {
+        action: 0,
+        transitions: vec![Transition { next: s, prob: 1.0 }],
+    };
+    let mdp = Mdp {
+        aps: vec!["obs".into(), "goal".into()],
+        state_names: vec!["s0".into(), "s1".into()],
+        action_names: vec!["stay".into(), "jump".into()],
+        choices: vec![
+            vec![
+                stay(0),
+                Choice {
+                    action: 1,
+                    transitions: vec![Transition { next: 1, prob: 1.0 }],
+                },
+            ],
+            vec![stay(1)],
+        ],
+        labels: vec![vec![(0, 1.0)], vec![(1, 1.0)]],
+        initial: 0,
+    };
+    for reward in [RewardConfig::default(), RewardConfig::paper(8.0)] {
+        let opts = TranslateOptions::default();
+        let aut = translate("G goal", &opts).unwrap();
+        let h = translate("G !obs", &opts).unwrap();
+        let neg = translate("!(G !obs)", &opts).unwrap();
+        let spec = HardSpec {
+            monitor: safety_monitor(&h, Some(&neg), &mdp, 100).unwrap(),
+            penalty: None,
+        };
+        let p = Product::with_hard(
+            &mdp,
+            &aut,
+            Some(&spec),
+            ProductMode::Relaxed,
+            reward,
+            DEFAULT_MAX_PAIRS,
+        )
+        .unwrap();
+        let p = Arc::new(p);
+        let (opt, _) = ldgba_core::analysis::optimal_policy(&p, &Default::default()).unwrap();
+        let ev = evaluate(&opt).unwrap();
+        assert!(ev.p_hard_violation < 1e-12, "{reward:?}: {ev:?}");
+        assert!(ev.violation_rate > 0.99, "{ev:?}");
+    }
 }

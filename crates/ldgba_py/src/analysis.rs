@@ -228,7 +228,8 @@ fn same_product(product: &PyProduct, policy: &Policy) -> PyResult<()> {
             && a.reward == b.reward
             && a.num_states() == b.num_states()
             && a.mdp == b.mdp
-            && a.automaton == b.automaton);
+            && a.automaton == b.automaton
+            && a.hard == b.hard);
     if same {
         Ok(())
     } else {

@@ -143,7 +143,9 @@ pub(crate) fn induce(policy: &Policy, max_states: usize) -> Result<Induced, Anal
         let (_, len) = p.row(x);
         let (mut cost, mut marks, mut earned, mut reward, mut discount) = (0, 0, false, 0.0, 1.0);
         if (u as usize) < len && p.allowed(x, u) {
-            if let ActionKind::Move { edge, .. } = p.action_kind(x, u) {
+            // The hard task ended the run at a terminal state: its self-loop sees no set.
+            if let (false, ActionKind::Move { edge, .. }) = (p.is_terminal(x), p.action_kind(x, u))
+            {
                 marks = p.automaton.states[p.decode(x).q as usize].edges[edge as usize].marks;
             }
             for (pr, st) in p.outcomes(x, u) {

@@ -202,7 +202,7 @@ pub fn product_to_prism(p: &Product, m: &ExplicitModel) -> Export {
 }
 
 fn flatten_product(p: &Product, m: &ExplicitModel) -> (Flat, Export) {
-    let ap_names = identifiers(&p.mdp.aps, "ap_", &["init", "deadlock"]);
+    let ap_names = identifiers(&p.mdp.aps, "ap_", &["init", "deadlock", "hard_violation"]);
     let act_names = identifiers(&p.action_names, "a_", ACTION_RESERVED);
     let n = m.num_states() as u32;
     let pseudo = m.initial.len() != 1;
@@ -235,6 +235,21 @@ fn flatten_product(p: &Product, m: &ExplicitModel) -> (Flat, Export) {
             .iter()
             .filter_map(|a| p.mdp.ap_index(a).map(|i| ap_names[i].clone()))
             .collect();
+        if p.is_terminal(id) {
+            // The hard task ended the run here: no label, no reward, one self-loop (the
+            // engine's −penalty with discount 0 has no per-step form in the tools).
+            flat.states.push((
+                vec!["hard_violation".into()],
+                vec![FlatChoice {
+                    name: "hard_violation".into(),
+                    rewards: vec![0.0, 0.0],
+                    succ: vec![(x, 1.0)],
+                }],
+            ));
+            flat.values.push(vec![x]);
+            flat.origin.push(Some(x));
+            continue;
+        }
         let mut choices: Vec<FlatChoice> = m
             .choices(x)
             .map(|c| {

@@ -66,7 +66,7 @@ const PRISM_KEYWORDS: &[&str] = &[
 
 /// Names an MDP action may not take: the PRISM variables (an action label may not share a
 /// variable's name) and the actions the exporters add.
-pub(super) const ACTION_RESERVED: &[&str] = &["s", "l", "x", "start", "deadlock"];
+pub(super) const ACTION_RESERVED: &[&str] = &["s", "l", "x", "start", "deadlock", "hard_violation"];
 
 /// Append formatted text; writing into a `String` cannot fail.
 macro_rules! out {

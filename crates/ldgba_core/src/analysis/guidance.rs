@@ -209,7 +209,11 @@ fn witness_figures(
     beta: f64,
 ) -> Result<Witness, AnalysisError> {
     let q = &policy.product;
-    if q.mdp != product.mdp || q.automaton != product.automaton || q.mode != product.mode {
+    if q.mdp != product.mdp
+        || q.automaton != product.automaton
+        || q.mode != product.mode
+        || q.hard != product.hard
+    {
         return Err(AnalysisError::Mismatch(
             "the witness policy belongs to another product".into(),
         ));

@@ -12,8 +12,8 @@ use std::sync::Arc;
 
 /// Name written in every policy file.
 pub const POLICY_FORMAT: &str = "ldgba-rl-policy";
-/// Current policy file version.
-pub const POLICY_VERSION: u64 = 1;
+/// Current policy file version (2 added the hard task; version 1 files are still read).
+pub const POLICY_VERSION: u64 = 2;
 
 /// Why a policy file cannot be written or read.
 #[derive(Debug, thiserror::Error)]
@@ -121,15 +121,15 @@ pub fn product_from_json(v: &Value) -> Result<Product, String> {
         .map_err(|e| e.to_string())
 }
 
-/// Check the `format`/`version` header of a project file.
+/// Check the `format`/`version` header of a project file (versions 1 to `version`).
 pub fn check_header(v: &Value, format: &str, version: u64) -> Result<(), String> {
     if v["format"].as_str() != Some(format) {
         return Err(format!("expected format '{format}', found {}", v["format"]));
     }
     match v["version"].as_u64() {
-        Some(found) if found == version => Ok(()),
+        Some(found) if (1..=version).contains(&found) => Ok(()),
         Some(found) => Err(format!(
-            "file version {found} is not supported (this build reads version {version})"
+            "file version {found} is not supported (this build reads versions 1 to {version})"
         )),
         None => Err("missing version".into()),
     }

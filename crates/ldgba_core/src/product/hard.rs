@@ -342,7 +342,7 @@ fn monitor_automaton(hard: &Automaton, next: &[Vec<Option<u32>>], lh: &[u64]) ->
     }
 }
 
-/// Check that `m` is a monitor: one start state, no ε-jump, acceptance `t`, at most one
+/// Check that `m` is a monitor: start state 0 only, no ε-jump, acceptance `t`, at most one
 /// enabled edge per letter the MDP shows.
 pub(crate) fn check_monitor(m: &Automaton, letters: &[u64]) -> Result<(), HardError> {
     let bad = |msg: &str| {
@@ -350,8 +350,8 @@ pub(crate) fn check_monitor(m: &Automaton, letters: &[u64]) -> Result<(), HardEr
             "not a hard-task monitor: {msg}"
         )))
     };
-    if m.initial.len() != 1 {
-        return bad("it needs exactly one start state");
+    if m.initial != [0] {
+        return bad("its start state must be state 0, and the only one");
     }
     if m.num_epsilon_edges() > 0 {
         return bad("it has ε-jumps");

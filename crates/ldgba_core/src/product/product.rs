@@ -468,9 +468,10 @@ impl Product {
         Ok(product)
     }
 
-    /// The default penalty of a hard violation: the most any run can lose, `R / (1 - γ)` with
-    /// R the largest reward magnitude of a move and γ the largest discount, so that ending
-    /// in the sink is never better than any way of staying out of it.
+    /// The default penalty of a hard violation: large enough that a move into the sink is
+    /// worse than any way of staying out. A run staying out loses at most `R / (1 - γ_max)`
+    /// (R the largest reward magnitude of a move); a move into the sink gains at most `R`
+    /// and then sees `-P` discounted by at least `γ_min`; so `P = R (2 + 1 / (1 - γ_max)) / γ_min`.
     pub fn default_hard_penalty(&self) -> f64 {
         let w = self.cost.iter().copied().max().unwrap_or(0) as u32;
         let r = &self.reward;
@@ -481,12 +482,12 @@ impl Product {
         if self.mode == ProductMode::Rabin {
             most += r.rabin_penalty();
         }
-        let gamma = r.gamma.max(if r.mode == super::RewardMode::MultiDiscount {
-            r.gamma_b
+        let (hi, lo) = if r.mode == super::RewardMode::MultiDiscount {
+            (r.gamma.max(r.gamma_b), r.gamma.min(r.gamma_b))
         } else {
-            0.0
-        });
-        most / (1.0 - gamma)
+            (r.gamma, r.gamma)
+        };
+        most * (2.0 + 1.0 / (1.0 - hi)) / lo
     }
 }
 

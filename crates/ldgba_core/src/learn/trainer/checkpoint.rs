@@ -16,7 +16,7 @@ use std::sync::Arc;
 /// Format name of checkpoint files.
 pub const CHECKPOINT_FORMAT: &str = "ldgba-rl-checkpoint";
 /// Current checkpoint version.
-pub const CHECKPOINT_VERSION: u64 = 1;
+pub const CHECKPOINT_VERSION: u64 = 2;
 
 /// Why a checkpoint cannot be written or read.
 #[derive(Debug, thiserror::Error)]
