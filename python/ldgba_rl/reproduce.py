@@ -50,6 +50,9 @@ def build(sc: Scenario, variant: str, reward: str) -> RelaxedProduct:
         params["mode"] = "rabin"
     elif variant != "e-ldgba":
         raise ValueError(f"unknown variant {variant!r}; the variants are {', '.join(VARIANTS)}")
+    if sc.hard is not None:
+        params["hard"] = sc.hard
+        params["hard_penalty"] = sc.train_params.get("hard_penalty")
     return RelaxedProduct(sc.mdp(), aut, **params)
 
 
