@@ -1,7 +1,7 @@
 //! Checkpoints: a run resumed from a checkpoint ends bit-identical to an uninterrupted one,
 //! and damaged or foreign files are refused with a clear error.
 
-use ldgba_core::learn::{CheckpointError, TrainConfig, Trainer};
+use ldgba_core::learn::{CheckpointError, TrainConfig, Trainer, CHECKPOINT_VERSION};
 use ldgba_core::mdp::{paper_case1, PAPER_CASE1_TASK};
 use ldgba_core::product::{Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
 use ldgba_core::{translate, TranslateOptions};
@@ -65,7 +65,8 @@ fn damaged_and_foreign_files_are_refused() {
         message(&good[..good.len() / 2]).contains("checksum")
             || message(&good[..good.len() / 2]).contains("truncated")
     );
-    let text = String::from_utf8_lossy(&good).replacen("\"version\":1", "\"version\":99", 1);
+    let current = format!("\"version\":{CHECKPOINT_VERSION}");
+    let text = String::from_utf8_lossy(&good).replacen(&current, "\"version\":99", 1);
     assert!(message(text.as_bytes()).contains("version 99"));
     assert!(message(b"{}").contains("header") || message(b"{}").contains("no header"));
     let policy = br#"{"format":"ldgba-rl-policy","version":1}

@@ -195,10 +195,12 @@ fn policy_files_round_trip_and_reject_other_versions() {
     assert_eq!(back.actions, pol.actions);
     assert_eq!(back.product.reward, p.reward);
     assert_eq!(back.rollout(200, 3), pol.rollout(200, 3));
-    let text = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("\"version\":1", "\"version\":99");
-    std::fs::write(&path, text).unwrap();
+    let current = format!("\"version\":{}", ldgba_core::learn::POLICY_VERSION);
+    let saved = std::fs::read_to_string(&path).unwrap();
+    // Version 1 files (before hard tasks) are still read.
+    std::fs::write(&path, saved.replace(&current, "\"version\":1")).unwrap();
+    assert_eq!(Policy::load(&path).unwrap().actions, pol.actions);
+    std::fs::write(&path, saved.replace(&current, "\"version\":99")).unwrap();
     let err = Policy::load(&path).unwrap_err().to_string();
     assert!(err.contains("version 99"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
