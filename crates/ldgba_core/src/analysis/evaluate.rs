@@ -6,7 +6,6 @@ use super::chain::{expected_visits, solve_backward, stationary, Chain, Solve};
 use super::error::AnalysisError;
 use super::explicit::{product_start, DEFAULT_MAX_STATES};
 use crate::learn::Policy;
-use crate::product::ActionKind;
 use rustc_hash::FxHashMap;
 
 /// Parameters of the evaluation.
@@ -143,11 +142,7 @@ pub(crate) fn induce(policy: &Policy, max_states: usize) -> Result<Induced, Anal
         let (_, len) = p.row(x);
         let (mut cost, mut marks, mut earned, mut reward, mut discount) = (0, 0, false, 0.0, 1.0);
         if (u as usize) < len && p.allowed(x, u) {
-            // The hard task ended the run at a terminal state: its self-loop sees no set.
-            if let (false, ActionKind::Move { edge, .. }) = (p.is_terminal(x), p.action_kind(x, u))
-            {
-                marks = p.automaton.states[p.decode(x).q as usize].edges[edge as usize].marks;
-            }
+            marks = p.action_marks(x, u);
             for (pr, st) in p.outcomes(x, u) {
                 cost = st.cost;
                 earned = st.earned;

@@ -7,7 +7,7 @@
 
 use crate::automaton::Automaton;
 use crate::mdp::Mdp;
-use crate::product::{ActionKind, HardSpec, Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
+use crate::product::{HardSpec, Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
 use rustc_hash::FxHashMap;
 use std::ops::Range;
 
@@ -181,7 +181,6 @@ fn enumerate(
     while head < m.ids.len() {
         let x = m.ids[head];
         head += 1;
-        let q = p.decode(x).q;
         let (_, len) = p.row(x);
         for u in 0..len as u32 {
             if !keep(x, u) {
@@ -191,14 +190,7 @@ fn enumerate(
             let Some(&(_, first)) = outs.first() else {
                 continue;
             };
-            let marks = match p.action_kind(x, u) {
-                // The run ended in the hard task's sink: no acceptance there.
-                _ if first.terminal => 0,
-                ActionKind::Move { edge, .. } => {
-                    p.automaton.states[q as usize].edges[edge as usize].marks
-                }
-                ActionKind::Epsilon { .. } => 0,
-            };
+            let marks = p.action_marks(x, u);
             m.action.push(u);
             m.cost.push(first.cost);
             m.marks.push(marks);

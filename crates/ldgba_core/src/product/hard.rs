@@ -75,22 +75,27 @@ pub(crate) fn letters_of(
     mdp: &Mdp,
     labels: &[u64],
 ) -> Result<Vec<u64>, HardError> {
-    let mut map = Vec::with_capacity(aut.aps.len());
-    for name in &aut.aps {
-        map.push(mdp.ap_index(name).ok_or_else(|| HardError::UnknownAp {
-            name: name.clone(),
-            known: mdp.aps.join(", "),
-        })?);
-    }
-    Ok(labels
+    let map = ap_bits(aut, mdp).map_err(|name| HardError::UnknownAp {
+        name,
+        known: mdp.aps.join(", "),
+    })?;
+    Ok(labels.iter().map(|&label| to_letter(&map, label)).collect())
+}
+
+/// The MDP AP index of each AP of `aut`, or the name of the first one the MDP lacks.
+pub(crate) fn ap_bits(aut: &Automaton, mdp: &Mdp) -> Result<Vec<usize>, String> {
+    aut.aps
         .iter()
-        .map(|&label| {
-            map.iter()
-                .enumerate()
-                .filter(|(_, &m)| label >> m & 1 == 1)
-                .fold(0u64, |acc, (i, _)| acc | 1 << i)
-        })
-        .collect())
+        .map(|name| mdp.ap_index(name).ok_or_else(|| name.clone()))
+        .collect()
+}
+
+/// An MDP label (bits over the MDP's APs) as a letter over the automaton's APs.
+pub(crate) fn to_letter(bits: &[usize], label: u64) -> u64 {
+    bits.iter()
+        .enumerate()
+        .filter(|(_, &m)| label >> m & 1 == 1)
+        .fold(0u64, |acc, (i, _)| acc | 1 << i)
 }
 
 /// The acceptance sets of a generalized Büchi automaton as one mask.

@@ -7,7 +7,7 @@
 //! automaton's ε-jumps.
 
 use super::config::{ProductMode, RewardConfig};
-use super::hard::{check_monitor, letters_of, mdp_labels, HardError};
+use super::hard::{ap_bits, check_monitor, letters_of, mdp_labels, to_letter, HardError};
 use crate::automaton::Automaton;
 use crate::mdp::Mdp;
 
@@ -251,25 +251,11 @@ impl Product {
             )));
         }
         // Letter bit of each automaton AP in terms of MDP APs.
-        let mut ap_map = Vec::with_capacity(aut.aps.len());
-        for name in &aut.aps {
-            match mdp.ap_index(name) {
-                Some(i) => ap_map.push(i),
-                None => {
-                    return Err(ProductError::UnknownAp {
-                        name: name.clone(),
-                        known: mdp.aps.join(", "),
-                    })
-                }
-            }
-        }
-        let to_letter = |label: u64| -> u64 {
-            ap_map
-                .iter()
-                .enumerate()
-                .filter(|(_, &m)| label >> m & 1 == 1)
-                .fold(0u64, |acc, (i, _)| acc | 1 << i)
-        };
+        let ap_map = ap_bits(aut, mdp).map_err(|name| ProductError::UnknownAp {
+            name,
+            known: mdp.aps.join(", "),
+        })?;
+        let to_letter = |label: u64| to_letter(&ap_map, label);
         let mut act_start = vec![0u32];
         let mut choice_action = Vec::new();
         let mut succ_start = vec![0u32];

@@ -248,6 +248,18 @@ impl Product {
         }
     }
 
+    /// The LDGBA marks of action `u` in `x`: its edge's (all of them, not only the
+    /// frontier's); none for ε-jumps and at terminal states, where the hard task ended the run.
+    pub fn action_marks(&self, x: u32, u: u32) -> u64 {
+        match self.action_kind(x, u) {
+            ActionKind::Move { edge, .. } if !self.is_terminal(x) => {
+                let q = (x / self.n_t) % self.n_q;
+                self.automaton.states[q as usize].edges[edge as usize].marks
+            }
+            _ => 0,
+        }
+    }
+
     /// Whether action `u` may be taken in `x` (the standard product forbids violations).
     #[inline]
     pub fn allowed(&self, x: u32, u: u32) -> bool {
