@@ -4,6 +4,7 @@
 pub mod analysis;
 pub mod automaton;
 pub mod baselines;
+pub mod config;
 pub mod io;
 pub mod learn;
 pub mod ltl;

@@ -62,6 +62,9 @@ pub struct ExplicitModel {
     pub prob: Vec<f64>,
     /// Mask of all acceptance sets of the automaton.
     pub all_sets: u64,
+    /// The acceptance condition over `marks` in DNF `(fin, inf)` (from the product's
+    /// [`ProductAcceptance`](crate::product::ProductAcceptance)).
+    pub accept: Vec<(u64, u64)>,
 }
 
 impl ExplicitModel {
@@ -159,6 +162,7 @@ fn enumerate(
         target: Vec::new(),
         prob: Vec::new(),
         all_sets: p.all_sets(),
+        accept: p.acceptance.dnf(),
     };
     // Numbering a new id appends it to `ids`, which doubles as the BFS queue.
     let intern = |m: &mut ExplicitModel, id: u32| -> Result<u32, AnalysisError> {

@@ -1,5 +1,6 @@
-//! Maximal end components of an explicit model and the accepting ones for generalized
-//! Büchi acceptance (SPEC §8).
+//! Maximal end components of an explicit model and the accepting ones for the model's
+//! acceptance condition in DNF (docs/analysis.md): generalized Büchi is one pair with no
+//! Fin-set, a Rabin condition one pair per Rabin pair.
 //!
 //! An end component is a set of states with, per state, a non-empty set of kept choices
 //! whose successors stay inside, strongly connected under those choices. The decomposition is
@@ -31,6 +32,15 @@ impl Mec {
 /// Maximal end components of the sub-MDP on the states `within` admits (all if `None`);
 /// choices with a successor outside are never kept.
 pub fn mec_decomposition(m: &ExplicitModel, within: Option<&[bool]>) -> Vec<Mec> {
+    mec_decomposition_where(m, within, |_| true)
+}
+
+/// [`mec_decomposition`] keeping only the choices `keep` admits.
+pub fn mec_decomposition_where(
+    m: &ExplicitModel,
+    within: Option<&[bool]>,
+    keep: impl Fn(usize) -> bool,
+) -> Vec<Mec> {
     let n = m.num_states();
     let mut state_alive: Vec<bool> = match within {
         Some(w) => w.to_vec(),
@@ -40,7 +50,7 @@ pub fn mec_decomposition(m: &ExplicitModel, within: Option<&[bool]>) -> Vec<Mec>
     for x in 0..n as u32 {
         if state_alive[x as usize] {
             for c in m.choices(x) {
-                choice_alive[c] = m.targets(c).iter().all(|&t| state_alive[t as usize]);
+                choice_alive[c] = keep(c) && m.targets(c).iter().all(|&t| state_alive[t as usize]);
             }
         }
     }
@@ -113,11 +123,26 @@ fn collect(m: &ExplicitModel, comp: &[usize], alive: &[bool], choice_alive: &[bo
     out
 }
 
-/// The MECs that see every acceptance set of the model's automaton.
+/// The accepting end components among `mecs`: for a pair `(fin, inf)` of the model's DNF,
+/// the MECs of each MEC without the choices that see `fin`, if they see all of `inf`.
 pub fn accepting_mecs(m: &ExplicitModel, mecs: Vec<Mec>) -> Vec<Mec> {
-    mecs.into_iter()
-        .filter(|e| e.is_accepting(m.all_sets))
-        .collect()
+    if let [(0, inf)] = m.accept[..] {
+        return mecs.into_iter().filter(|e| e.is_accepting(inf)).collect();
+    }
+    let mut within = vec![false; m.num_states()];
+    for e in &mecs {
+        for &x in &e.states {
+            within[x as usize] = true;
+        }
+    }
+    let mut out: Vec<Mec> = Vec::new();
+    for &(fin, inf) in &m.accept {
+        let sub = mec_decomposition_where(m, Some(&within), |c| m.marks[c] & fin == 0);
+        out.extend(sub.into_iter().filter(|e| e.is_accepting(inf)));
+    }
+    out.sort_by(|a, b| a.states.cmp(&b.states));
+    out.dedup();
+    out
 }
 
 #[cfg(test)]
@@ -147,6 +172,7 @@ pub(crate) mod tests {
             target: Vec::new(),
             prob: Vec::new(),
             all_sets,
+            accept: vec![(0, all_sets)],
         };
         for row in rows {
             for (u, (marks, succ)) in row.iter().enumerate() {
@@ -205,6 +231,20 @@ pub(crate) mod tests {
         let acc = accepting_mecs(&m, mecs);
         assert_eq!(acc.len(), 1);
         assert_eq!(acc[0].states, vec![1]);
+    }
+
+    #[test]
+    fn rabin_pairs_drop_their_fin_choices() {
+        // One state, two self-loops: one sees E and F of the pair (Fin(0) & Inf(1)), the other
+        // nothing. Seeing F needs the loop that also sees E: not accepting.
+        let mut m = model(&[vec![(0b11, vec![(0, 1.0)]), (0, vec![(0, 1.0)])]], 0b11);
+        m.accept = vec![(0b01, 0b10)];
+        assert!(accepting_mecs(&m, mec_decomposition(&m, None)).is_empty());
+        // A second pair Inf(0) alone accepts through the first loop.
+        m.accept.push((0, 0b01));
+        let acc = accepting_mecs(&m, mec_decomposition(&m, None));
+        assert_eq!(acc.len(), 1);
+        assert_eq!(acc[0].choices, vec![0, 1]);
     }
 
     #[test]

@@ -2,10 +2,8 @@
 //! product state, as JSON written atomically.
 
 use super::policy::Policy;
-use crate::automaton::{automaton_from_json, automaton_to_json};
 use crate::io::atomic_write;
-use crate::mdp::Mdp;
-use crate::product::{HardSpec, Product, ProductMode, RewardConfig, RewardMode, DEFAULT_MAX_PAIRS};
+use crate::product::Product;
 use serde_json::{json, Value};
 use std::path::Path;
 use std::sync::Arc;
@@ -36,91 +34,6 @@ pub enum PolicyFileError {
     },
 }
 
-/// Name of a product mode in files.
-pub fn mode_name(m: ProductMode) -> &'static str {
-    match m {
-        ProductMode::Relaxed => "relaxed",
-        ProductMode::Standard => "standard",
-        ProductMode::PlainLdgba => "plain",
-        ProductMode::Rabin => "rabin",
-    }
-}
-
-/// Product mode from its file name.
-pub fn parse_mode(s: &str) -> Option<ProductMode> {
-    match s {
-        "relaxed" => Some(ProductMode::Relaxed),
-        "standard" => Some(ProductMode::Standard),
-        "plain" => Some(ProductMode::PlainLdgba),
-        "rabin" => Some(ProductMode::Rabin),
-        _ => None,
-    }
-}
-
-/// Name of a reward mode in files and on the command line.
-pub fn reward_name(m: RewardMode) -> &'static str {
-    match m {
-        RewardMode::MultiDiscount => "multi-discount",
-        RewardMode::Paper => "paper",
-    }
-}
-
-/// Reward mode from its name.
-pub fn parse_reward(s: &str) -> Option<RewardMode> {
-    match s {
-        "multi-discount" => Some(RewardMode::MultiDiscount),
-        "paper" => Some(RewardMode::Paper),
-        _ => None,
-    }
-}
-
-/// The product description shared by policy files and checkpoints.
-pub fn product_json(p: &Product) -> Value {
-    let r = &p.reward;
-    let mut v = json!({
-        "mode": mode_name(p.mode),
-        "reward": {"mode": reward_name(r.mode), "beta": r.beta, "gamma": r.gamma,
-                   "gamma_b": r.gamma_b, "r_acc": r.r_acc},
-        "mdp": serde_json::from_str::<Value>(&p.mdp.to_json()).unwrap_or(Value::Null),
-        "automaton": automaton_to_json(&p.automaton),
-    });
-    if let Some((monitor, penalty)) = &p.hard {
-        v["hard"] = json!({"monitor": automaton_to_json(monitor), "penalty": penalty});
-    }
-    v
-}
-
-/// Rebuild a product from [`product_json`] output.
-pub fn product_from_json(v: &Value) -> Result<Product, String> {
-    let mode = v["mode"]
-        .as_str()
-        .and_then(parse_mode)
-        .ok_or("missing or unknown product mode")?;
-    let r = &v["reward"];
-    let num = |k: &str| r[k].as_f64().ok_or(format!("missing reward parameter {k}"));
-    let reward = RewardConfig {
-        mode: r["mode"]
-            .as_str()
-            .and_then(parse_reward)
-            .ok_or("missing or unknown reward mode")?,
-        beta: num("beta")?,
-        gamma: num("gamma")?,
-        gamma_b: num("gamma_b")?,
-        r_acc: num("r_acc")?,
-    };
-    let mdp = Mdp::from_json(&v["mdp"].to_string()).map_err(|e| format!("MDP: {e}"))?;
-    let aut = automaton_from_json(&v["automaton"]).map_err(|e| format!("automaton: {e}"))?;
-    let hard = match v.get("hard") {
-        None | Some(Value::Null) => None,
-        Some(h) => Some(HardSpec {
-            monitor: automaton_from_json(&h["monitor"]).map_err(|e| format!("hard task: {e}"))?,
-            penalty: Some(h["penalty"].as_f64().ok_or("missing hard-task penalty")?),
-        }),
-    };
-    Product::with_hard(&mdp, &aut, hard.as_ref(), mode, reward, DEFAULT_MAX_PAIRS)
-        .map_err(|e| e.to_string())
-}
-
 /// Check the `format`/`version` header of a project file (versions 1 to `version`).
 pub fn check_header(v: &Value, format: &str, version: u64) -> Result<(), String> {
     if v["format"].as_str() != Some(format) {
@@ -141,7 +54,7 @@ impl Policy {
         json!({
             "format": POLICY_FORMAT,
             "version": POLICY_VERSION,
-            "product": product_json(&self.product),
+            "product": self.product.to_json_value(),
             "actions": self.actions,
         })
         .to_string()
@@ -155,7 +68,7 @@ impl Policy {
         };
         let v: Value = serde_json::from_str(text).map_err(|e| fail(e.to_string()))?;
         check_header(&v, POLICY_FORMAT, POLICY_VERSION).map_err(fail)?;
-        let product = product_from_json(&v["product"]).map_err(fail)?;
+        let product = Product::from_json_value(&v["product"]).map_err(fail)?;
         let actions: Vec<u32> = v["actions"]
             .as_array()
             .ok_or_else(|| fail("missing actions".into()))?

@@ -39,20 +39,7 @@ pub struct TrainConfig {
 
 impl Default for TrainConfig {
     fn default() -> Self {
-        TrainConfig {
-            episodes: 10_000,
-            horizon: 100,
-            exploration: Exploration::Linear {
-                start: 1.0,
-                end: 0.05,
-                fraction: 0.5,
-            },
-            learning_rate: LearningRate::Polynomial(0.5),
-            random_start: true,
-            zero_cost_exploration: 0.5,
-            seed: 0,
-            counterfactual: false,
-        }
+        crate::config::Params::default().train_config()
     }
 }
 
@@ -71,19 +58,12 @@ impl TrainConfig {
         }
     }
 
-    /// Check the parameters.
+    /// Check the parameters against their ranges in [`crate::config`].
     pub fn validate(&self) -> Result<(), String> {
-        if self.horizon == 0 {
-            return Err("horizon must be at least 1".into());
-        }
-        if !(0.0..=1.0).contains(&self.zero_cost_exploration) {
-            return Err(format!(
-                "zero_cost_exploration must be in [0, 1], got {}",
-                self.zero_cost_exploration
-            ));
-        }
-        self.exploration.validate()?;
-        self.learning_rate.validate()
+        let mut p = crate::config::Params::default();
+        p.set_train_config(self);
+        p.validate_group(crate::config::Group::Train)
+            .map_err(|e| e.to_string())
     }
 }
 

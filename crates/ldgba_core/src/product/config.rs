@@ -1,29 +1,59 @@
-//! Product and reward configuration (SPEC §6).
+//! Product and reward configuration (docs/learning.md). Defaults and ranges live in
+//! [`crate::config`]; this file gives the reward its meaning.
 
 /// Which product the engine steps.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum ProductMode {
     /// Relaxed product with the E-LDGBA frontier (the paper's method).
     #[default]
+    #[serde(rename = "relaxed")]
     Relaxed,
     /// Standard product: only moves the real label enables; no such move ends in a sink.
+    #[serde(rename = "standard")]
     Standard,
     /// Relaxed product without a frontier: any mark earns (the plain-LDGBA baseline).
+    #[serde(rename = "plain")]
     PlainLdgba,
     /// Relaxed product of a deterministic Rabin automaton, no frontier (the DRA baseline):
     /// the reward of Sadigh et al. (CDC 2014), positive on the moves in some F_i, negative
     /// on those in some E_i.
+    #[serde(rename = "rabin")]
     Rabin,
 }
 
+impl ProductMode {
+    /// Every mode's name, in the order of the docs.
+    pub const NAMES: &'static [&'static str] = &["relaxed", "standard", "plain", "rabin"];
+}
+
+impl RewardMode {
+    /// Every reward's name, in the order of the docs.
+    pub const NAMES: &'static [&'static str] = &["multi-discount", "paper"];
+}
+
+/// The name a serde unit variant is written as (the one spelling of a mode's name).
+pub(crate) fn variant_name<T: serde::Serialize>(v: &T) -> &'static str {
+    match serde_json::to_value(v) {
+        Ok(serde_json::Value::String(s)) => ProductMode::NAMES
+            .iter()
+            .chain(RewardMode::NAMES)
+            .find(|n| **n == s)
+            .copied()
+            .unwrap_or("?"),
+        _ => "?",
+    }
+}
+
 /// How rewards and discounts are assigned.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum RewardMode {
     /// Earning moves get `1 - γ_B` and discount `γ_B`, others 0 and `γ`; violations cost
     /// `β (1 - γ_B) w`.
     #[default]
+    #[serde(rename = "multi-discount")]
     MultiDiscount,
     /// The paper's eq. (8)/(10): `r_acc [earns] - β w`, discount `γ` everywhere.
+    #[serde(rename = "paper")]
     Paper,
 }
 
@@ -44,13 +74,7 @@ pub struct RewardConfig {
 
 impl Default for RewardConfig {
     fn default() -> Self {
-        RewardConfig {
-            mode: RewardMode::MultiDiscount,
-            beta: 1.0,
-            gamma: 0.999,
-            gamma_b: 0.9,
-            r_acc: 10.0,
-        }
+        crate::config::Params::default().reward_config()
     }
 }
 
@@ -60,7 +84,6 @@ impl RewardConfig {
         RewardConfig {
             mode: RewardMode::Paper,
             beta,
-            gamma: 0.999,
             ..RewardConfig::default()
         }
     }
@@ -96,21 +119,11 @@ impl RewardConfig {
         }
     }
 
-    /// Check the parameters: finite, β ≥ 0, discounts in (0, 1).
+    /// Check the parameters against their ranges in [`crate::config`].
     pub fn validate(&self) -> Result<(), String> {
-        let in01 = |x: f64| x > 0.0 && x < 1.0;
-        if !self.beta.is_finite() || self.beta < 0.0 {
-            return Err(format!("beta must be finite and >= 0, got {}", self.beta));
-        }
-        if !in01(self.gamma) {
-            return Err(format!("gamma must be in (0, 1), got {}", self.gamma));
-        }
-        if self.mode == RewardMode::MultiDiscount && !in01(self.gamma_b) {
-            return Err(format!("gamma_b must be in (0, 1), got {}", self.gamma_b));
-        }
-        if !self.r_acc.is_finite() {
-            return Err(format!("r_acc must be finite, got {}", self.r_acc));
-        }
-        Ok(())
+        let mut p = crate::config::Params::default();
+        p.set_reward_config(self);
+        p.validate_group(crate::config::Group::Product)
+            .map_err(|e| e.to_string())
     }
 }

@@ -1,14 +1,18 @@
 //! Relaxed and standard products of a labeled MDP with an LDGBA (SPEC §4, §6).
 
+mod acceptance;
+mod build;
 mod config;
 mod frontier;
 mod hard;
-#[allow(clippy::module_inception)]
-mod product;
+mod serial;
+mod stages;
 mod step;
 
+pub use acceptance::{ProductAcceptance, MAX_FRONTIER_SETS};
+pub use build::{HardSpec, Product, ProductError, StateParts, Step, DEFAULT_MAX_PAIRS};
 pub use config::{ProductMode, RewardConfig, RewardMode};
 pub use frontier::advance as advance_frontier;
 pub use hard::{safety_monitor, HardError};
-pub use product::{HardSpec, Product, ProductError, StateParts, Step, DEFAULT_MAX_PAIRS};
+pub use serial::{mode_name, parse_mode, parse_reward, reward_name};
 pub use step::{ActionKind, Moved};

@@ -1,7 +1,7 @@
 //! Numbering, action decoding and sampled steps of the compiled product.
 
+use super::build::{Product, StateParts, Step, DEAD};
 use super::config::ProductMode;
-use super::product::{Product, StateParts, Step, DEAD};
 use rand::Rng;
 
 /// The result of a transition computed from state parts (the trainer's fast path).

@@ -7,7 +7,8 @@
 
 use super::{EpisodeStats, TrainConfig, Trainer, ALPHA_TABLE};
 use crate::io::atomic_write;
-use crate::learn::policy_io::{check_header, product_from_json, product_json};
+use crate::learn::policy_io::check_header;
+use crate::product::Product;
 use rand_pcg::Pcg64Mcg;
 use serde_json::{json, Value};
 use std::path::Path;
@@ -83,7 +84,7 @@ impl Trainer {
         let header = json!({
             "format": CHECKPOINT_FORMAT,
             "version": CHECKPOINT_VERSION,
-            "product": product_json(&self.product),
+            "product": self.product.to_json_value(),
             "config": serde_json::to_value(&self.cfg).unwrap_or(Value::Null),
             // As text: its 128-bit state does not fit a JSON value's numbers.
             "rng": serde_json::to_string(&self.rng).unwrap_or_default(),
@@ -135,7 +136,7 @@ impl Trainer {
                 "checksum mismatch: the file is damaged or truncated".into(),
             ));
         }
-        let product = Arc::new(product_from_json(&v["product"]).map_err(fail)?);
+        let product = Arc::new(Product::from_json_value(&v["product"]).map_err(fail)?);
         let cfg: TrainConfig = serde_json::from_value(v["config"].clone())
             .map_err(|e| fail(format!("configuration: {e}")))?;
         cfg.validate().map_err(fail)?;

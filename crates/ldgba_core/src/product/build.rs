@@ -1,0 +1,289 @@
+//! The product of a labeled MDP and an LDGBA (relaxed with the E-LDGBA frontier, standard,
+//! plain or Rabin; docs/learning.md), compiled into flat arrays so that a training step does
+//! no hashing or allocation. Building goes in stages: the MDP's arrays, its letters and
+//! labels, the hard task's monitor, the automaton's moves and costs, the block layout.
+//!
+//! A product state is `(s, l, q, T)`; it is numbered densely as
+//! `((sl · |Q|) + q) · n_T + t` where `sl` enumerates the (state, label) pairs of the MDP and
+//! `t` the frontier values. Its actions are the pairs (MDP action, automaton move), then the
+//! automaton's ε-jumps.
+
+use super::acceptance::ProductAcceptance;
+use super::config::{ProductMode, RewardConfig};
+use super::hard::HardError;
+use super::stages::{single_start, Labels, Layout, MdpArrays, Moves};
+use crate::automaton::Automaton;
+use crate::mdp::Mdp;
+
+/// Why a product cannot be built.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ProductError {
+    /// The automaton mentions an AP the MDP does not label.
+    #[error("atomic proposition '{name}' of the task is not an AP of the MDP (known: {})", .aps.join(", "))]
+    UnknownAp {
+        /// The missing AP.
+        name: String,
+        /// The MDP's APs.
+        aps: Vec<String>,
+    },
+    /// The automaton is not generalized Büchi or has no start state.
+    #[error("automaton unsuitable for the product: {0}")]
+    Automaton(String),
+    /// Reward parameters out of range.
+    #[error("invalid reward parameters: {0}")]
+    Reward(String),
+    /// The MDP is invalid.
+    #[error("invalid MDP: {0}")]
+    Mdp(String),
+    /// The hard task cannot be monitored.
+    #[error(transparent)]
+    Hard(#[from] HardError),
+    /// The product's tables do not fit in the memory limit.
+    #[error(transparent)]
+    Memory(#[from] crate::learn::MemoryError),
+    /// The product would need too much memory.
+    #[error("product too large: {states} states and {actions} state-action pairs exceed the limit of {limit}")]
+    TooLarge {
+        /// Number of product states.
+        states: u64,
+        /// Number of state-action pairs.
+        actions: u64,
+        /// The configured limit on state-action pairs.
+        limit: u64,
+    },
+}
+
+/// Decoded parts of a product state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct StateParts {
+    /// MDP state.
+    pub s: u32,
+    /// Index of the current label in the state's label distribution.
+    pub label: u32,
+    /// Automaton state.
+    pub q: u32,
+    /// Frontier bitmask.
+    pub frontier: u64,
+    /// State of the hard task's monitor (0 without a hard task).
+    pub hard: u32,
+}
+
+/// Result of one product step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    /// Next product state.
+    pub next: u32,
+    /// Reward of the move.
+    pub reward: f64,
+    /// Discount applied to the next state's value.
+    pub discount: f64,
+    /// Violation cost w(l, m).
+    pub cost: u32,
+    /// Whether the move showed a set still missing from the frontier.
+    pub earned: bool,
+    /// Whether the move completed a round (the frontier was reset).
+    pub round: bool,
+    /// Whether the move left a state whose label the hard task rejects: the episode ends.
+    pub terminal: bool,
+}
+
+/// A hard task for [`Product::with_hard`]: its monitor (from
+/// [`safety_monitor`](super::safety_monitor)) and the penalty for violating it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HardSpec {
+    /// The deterministic monitor; a missing edge is the rejecting sink.
+    pub monitor: Automaton,
+    /// Reward of the move that ends an episode in the sink is `-penalty`; `None` picks
+    /// [`Product::default_hard_penalty`].
+    pub penalty: Option<f64>,
+}
+
+/// Monitor successor that stands for the rejecting sink.
+pub(crate) const DEAD: u32 = u32::MAX;
+
+/// The compiled product.
+#[derive(Clone, Debug)]
+pub struct Product {
+    /// Which product this is.
+    pub mode: ProductMode,
+    /// Reward parameters.
+    pub reward: RewardConfig,
+    /// How the automaton's acceptance condition is read.
+    pub acceptance: ProductAcceptance,
+    /// The cap on state-action pairs it was built under (kept so that a rebuild fits too).
+    pub max_pairs: u64,
+    pub(crate) n_q: u32,
+    pub(crate) n_t: u32,
+    pub(crate) all_sets: u64,
+    pub(crate) q0: u32,
+    pub(crate) s0: u32,
+    // MDP arrays.
+    pub(crate) act_start: Vec<u32>,
+    pub(crate) choice_action: Vec<u32>,
+    pub(crate) succ_start: Vec<u32>,
+    pub(crate) succ_state: Vec<u32>,
+    pub(crate) succ_cum: Vec<f64>,
+    pub(crate) lab_start: Vec<u32>,
+    pub(crate) lab_letter: Vec<u32>,
+    pub(crate) lab_cum: Vec<f64>,
+    pub(crate) sl_state: Vec<u32>,
+    // Automaton arrays.
+    pub(crate) move_start: Vec<u32>,
+    pub(crate) move_target: Vec<u32>,
+    pub(crate) move_marks: Vec<u64>,
+    /// Per move, whether it is in an E-set of a Rabin pair (Rabin mode only; empty otherwise).
+    pub(crate) move_rejecting: Vec<bool>,
+    pub(crate) eps_start: Vec<u32>,
+    pub(crate) eps_target: Vec<u32>,
+    /// Cost of move m of q under letter l at `cost_start[q] + l * nm(q) + m`.
+    pub(crate) cost_start: Vec<u32>,
+    pub(crate) cost: Vec<u8>,
+    /// Offset of the Q-row of (sl, q, t = 0); rows of one block have the same length.
+    pub(crate) block_start: Vec<u64>,
+    /// Row length of each (sl, q) block.
+    pub(crate) block_len: Vec<u32>,
+    /// Zero-cost moves of automaton state q under letter l, at `free_start[q * n_letters + l]`.
+    pub(crate) free_start: Vec<u32>,
+    pub(crate) free_moves: Vec<u32>,
+    pub(crate) n_letters: u32,
+    /// Monitor states of the hard task (1 without one); a product's `sl` index is
+    /// `(state-label pair) · n_h + monitor state`.
+    pub(crate) n_h: u32,
+    /// Per `sl`: the monitor state after reading its label, [`DEAD`] for the sink; empty
+    /// without a hard task.
+    pub(crate) hard_next: Vec<u32>,
+    /// The hard task's monitor and its penalty, if any.
+    pub hard: Option<(Automaton, f64)>,
+    /// The MDP and automaton the product was built from (for saving and analysis).
+    pub mdp: Mdp,
+    /// The automaton.
+    pub automaton: Automaton,
+    /// Names kept for tables and plots.
+    pub action_names: Vec<String>,
+    /// MDP state names.
+    pub state_names: Vec<String>,
+    /// MDP label sets as AP-name lists, per (state, label index).
+    pub label_aps: Vec<Vec<String>>,
+}
+
+/// Default cap on state-action pairs (about 1 GiB of f64 Q-values).
+pub const DEFAULT_MAX_PAIRS: u64 = 1 << 27;
+
+impl Product {
+    /// Compile the product of a validated MDP and a generalized Büchi automaton.
+    pub fn new(
+        mdp: &Mdp,
+        aut: &Automaton,
+        mode: ProductMode,
+        reward: RewardConfig,
+        max_pairs: u64,
+    ) -> Result<Product, ProductError> {
+        Product::with_hard(mdp, aut, None, mode, reward, max_pairs)
+    }
+
+    /// Compile the product with an optional hard task, read with the real label and never
+    /// relaxed: a state whose label its monitor rejects is terminal.
+    pub fn with_hard(
+        mdp: &Mdp,
+        aut: &Automaton,
+        hard: Option<&HardSpec>,
+        mode: ProductMode,
+        reward: RewardConfig,
+        max_pairs: u64,
+    ) -> Result<Product, ProductError> {
+        reward.validate().map_err(ProductError::Reward)?;
+        // Canonical successor and label order, so that a product rebuilt from a saved MDP
+        // samples exactly like the original.
+        let mdp = &mdp
+            .clone()
+            .normalized()
+            .map_err(|e| ProductError::Mdp(e.to_string()))?;
+        let acceptance = ProductAcceptance::of(aut, mode)?;
+        let q0 = single_start(aut)?;
+        let arrays = MdpArrays::of(mdp);
+        let mut labels = Labels::of(mdp, aut)?;
+        let (n_h, hard_next) = match hard {
+            None => (1u32, Vec::new()),
+            Some(spec) => labels.with_monitor(mdp, &spec.monitor)?,
+        };
+        let moves = Moves::of(aut, &acceptance, &labels.letters);
+        let n_q = aut.states.len() as u32;
+        let n_t = acceptance.frontier_states(mode);
+        let layout = Layout::of(&arrays, &labels, &moves, n_q, n_t, max_pairs)?;
+        let mut product = Product {
+            mode,
+            reward,
+            all_sets: acceptance.all_sets(),
+            acceptance,
+            max_pairs,
+            n_q,
+            n_t,
+            q0,
+            s0: mdp.initial,
+            act_start: arrays.act_start,
+            choice_action: arrays.choice_action,
+            succ_start: arrays.succ_start,
+            succ_state: arrays.succ_state,
+            succ_cum: arrays.succ_cum,
+            lab_start: labels.lab_start,
+            lab_letter: labels.lab_letter,
+            lab_cum: labels.lab_cum,
+            sl_state: labels.sl_state,
+            move_start: moves.move_start,
+            move_target: moves.move_target,
+            move_marks: moves.move_marks,
+            move_rejecting: moves.move_rejecting,
+            eps_start: moves.eps_start,
+            eps_target: moves.eps_target,
+            cost_start: moves.cost_start,
+            cost: moves.cost,
+            block_start: layout.block_start,
+            block_len: layout.block_len,
+            free_start: moves.free_start,
+            free_moves: moves.free_moves,
+            n_letters: labels.letters.len() as u32,
+            n_h,
+            hard_next,
+            hard: None,
+            mdp: mdp.clone(),
+            automaton: aut.clone(),
+            action_names: mdp.action_names.clone(),
+            state_names: mdp.state_names.clone(),
+            label_aps: labels.label_aps,
+        };
+        if let Some(spec) = hard {
+            let penalty = spec
+                .penalty
+                .unwrap_or_else(|| product.default_hard_penalty());
+            if !penalty.is_finite() || penalty < 0.0 {
+                return Err(ProductError::Reward(format!(
+                    "hard_penalty must be finite and >= 0, got {penalty}"
+                )));
+            }
+            product.hard = Some((spec.monitor.clone(), penalty));
+        }
+        Ok(product)
+    }
+
+    /// The default penalty of a hard violation: large enough that a move into the sink is
+    /// worse than any way of staying out. A run staying out loses at most `R / (1 - γ_max)`
+    /// (R the largest reward magnitude of a move); a move into the sink gains at most `R`
+    /// and then sees `-P` discounted by at least `γ_min`; so `P = R (2 + 1 / (1 - γ_max)) / γ_min`.
+    pub fn default_hard_penalty(&self) -> f64 {
+        let w = self.cost.iter().copied().max().unwrap_or(0) as u32;
+        let r = &self.reward;
+        let mut most: f64 = [(true, 0), (false, w), (true, w)]
+            .iter()
+            .map(|&(earns, w)| r.reward(earns, w).0.abs())
+            .fold(0.0, f64::max);
+        if matches!(self.acceptance, ProductAcceptance::Rabin { .. }) {
+            most += r.rabin_penalty();
+        }
+        let (hi, lo) = if r.mode == super::RewardMode::MultiDiscount {
+            (r.gamma.max(r.gamma_b), r.gamma.min(r.gamma_b))
+        } else {
+            (r.gamma, r.gamma)
+        };
+        most * (2.0 + 1.0 / (1.0 - hi)) / lo
+    }
+}
