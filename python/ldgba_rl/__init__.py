@@ -30,6 +30,7 @@ from ldgba_rl._ldgba import (
     TranslateError,
     UnknownApError,
     __version__,
+    check_params,
     compare_optimum,
     evaluate,
     export_mdp,
@@ -37,12 +38,17 @@ from ldgba_rl._ldgba import (
     feasibility,
     guidance,
     optimal_policy,
+    param_specs,
     parse_ltl,
 )
 from ldgba_rl.report import rollout_summary
 from ldgba_rl.scenario import Scenario, ScenarioError
 from ldgba_rl.sweeps import sweep
-from ldgba_rl.training import TrainingInterrupted, TrainResult, train, train_many
+from ldgba_rl.training import TrainingInterrupted, TrainResult, defaults, train, train_many
+
+Product = RelaxedProduct
+"""The product of an MDP and an automaton in any mode (relaxed, standard, plain, rabin);
+``RelaxedProduct`` is its older name, kept as a deprecated alias for one release."""
 
 __all__ = [
     "MDP",
@@ -60,6 +66,7 @@ __all__ = [
     "ParseError",
     "Policy",
     "PolicyFileError",
+    "Product",
     "CheckpointError",
     "ProductError",
     "RelaxedProduct",
@@ -74,13 +81,16 @@ __all__ = [
     "TranslateError",
     "UnknownApError",
     "__version__",
+    "check_params",
     "compare_optimum",
+    "defaults",
     "evaluate",
     "export_mdp",
     "export_product",
     "feasibility",
     "guidance",
     "optimal_policy",
+    "param_specs",
     "parse_ltl",
     "rollout_summary",
     "sweep",

@@ -2,7 +2,9 @@
 
 import os
 from collections.abc import Iterable, Mapping, Sequence
-from typing import Any, Literal, TypeAlias, final
+from typing import Any, Literal, TypeAlias, TypedDict, final
+
+from typing_extensions import Unpack
 
 import numpy as np
 import numpy.typing as npt
@@ -167,6 +169,36 @@ class Automaton:
     def epsilon_targets(self, state: int) -> list[int]:
         """Targets of the ε-jumps of a state."""
 
+class _TrainParams(TypedDict, total=False):
+    """The training parameters of ``param_specs()`` (group "train"), as keywords."""
+
+    episodes: int
+    horizon: int
+    seed: int
+    exploration: _Schedule
+    learning_rate: _Schedule
+    random_start: bool
+    zero_cost_exploration: float
+    counterfactual: bool
+
+class _ProductParams(TypedDict, total=False):
+    """The product parameters of ``param_specs()`` (group "product"), as keywords."""
+
+    mode: Literal["relaxed", "standard", "plain", "rabin"]
+    reward: Literal["multi-discount", "paper"]
+    beta: float
+    gamma: float
+    gamma_b: float
+    r_acc: float
+    hard_penalty: float | None
+    max_pairs: int
+
+def param_specs() -> list[dict[str, Any]]:
+    """Every parameter: ``name``, ``group`` ("train" or "product"), ``default``, ``range``, ``doc``."""
+
+def check_params(table: Mapping[str, Any], group: Literal["train", "product"] | None = None) -> dict[str, Any]:
+    """Check a parameter table and return it complete; raises ``TrainError`` with ``key``."""
+
 def normalize_schedule(
     which: Literal["exploration", "learning_rate"], spec: _Schedule
 ) -> dict[str, Any]:
@@ -235,7 +267,7 @@ class MDP:
 
 @final
 class RelaxedProduct:
-    """The product MDP of SPEC §6, compiled for learning; immutable."""
+    """The product MDP (docs/learning.md), compiled for learning; immutable."""
 
     def __copy__(self) -> RelaxedProduct:
         """The product itself (it is immutable)."""
@@ -246,18 +278,23 @@ class RelaxedProduct:
         cls,
         mdp: MDP,
         automaton: Automaton | None = None,
-        mode: Literal["relaxed", "standard", "plain", "rabin"] = "relaxed",
-        reward: Literal["multi-discount", "paper"] = "multi-discount",
-        beta: float = 1.0,
-        gamma: float = 0.999,
-        gamma_b: float = 0.9,
-        r_acc: float = 10.0,
-        max_pairs: int = ...,
         *,
         soft: Automaton | None = None,
         hard: str | Formula | Automaton | None = None,
-        hard_penalty: float | None = None,
+        **params: Unpack[_ProductParams],
     ) -> RelaxedProduct: ...
+    def __reduce__(self) -> tuple[Any, tuple[str]]:
+        """Pickling stores ``to_json()`` and rebuilds with ``from_json``."""
+    def __eq__(self, other: object) -> bool:
+        """Built from the same MDP, automaton, hard task and parameters."""
+    @property
+    def params(self) -> dict[str, Any]:
+        """Every product parameter (the keywords that rebuild this product)."""
+    def to_json(self) -> str:
+        """The product's description as JSON text (what policy files store)."""
+    @staticmethod
+    def from_json(text: str) -> RelaxedProduct:
+        """Rebuild a product from ``to_json`` text."""
     @property
     def num_states(self) -> int:
         """Number of product states."""
@@ -328,15 +365,7 @@ class Trainer:
     def __new__(
         cls,
         product: RelaxedProduct,
-        *,
-        episodes: int,
-        horizon: int,
-        seed: int = 0,
-        exploration: _Schedule | None = None,
-        learning_rate: _Schedule | None = None,
-        random_start: bool = True,
-        zero_cost_exploration: float = 0.5,
-        counterfactual: bool = False,
+        **params: Unpack[_TrainParams],
     ) -> Trainer: ...
     def save_checkpoint(self, path: _Path) -> None:
         """Write the run's complete state atomically; raises ``CheckpointError``."""
@@ -383,13 +412,7 @@ class TrainerGroup:
         product: RelaxedProduct,
         *,
         seeds: Sequence[int],
-        episodes: int,
-        horizon: int,
-        exploration: _Schedule | None = None,
-        learning_rate: _Schedule | None = None,
-        random_start: bool = True,
-        zero_cost_exploration: float = 0.5,
-        counterfactual: bool = False,
+        **params: Unpack[_TrainParams],
     ) -> TrainerGroup: ...
     def run(self, n: int, threads: int | None = None) -> int:
         """Run up to ``n`` more episodes of every run; returns the episodes advanced."""

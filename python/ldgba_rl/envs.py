@@ -27,24 +27,6 @@ InvalidAction = Literal["wrap", "raise"]
 _SEED_MOD = 2**64
 
 
-def _product_inputs(p: RelaxedProduct) -> tuple[Any, ...]:
-    """What rebuilds `p`: the product itself does not pickle, its MDP (JSON) and automata
-    (HOA with ε-edges kept; the hard task's monitor, if any) do, and the build is
-    deterministic."""
-    params = (p.mode, p.reward, p.beta, p.gamma, p.gamma_b, p.r_acc, max(p.num_pairs, 1 << 27))
-    hard = p.hard.to_hoa() if p.hard is not None else None
-    return (p.mdp, p.automaton.to_hoa(epsilon="keep"), params, hard, p.hard_penalty)
-
-
-def _rebuild(
-    mdp: MDP, hoa: str, params: tuple[Any, ...], hard: str | None, penalty: float | None
-) -> RelaxedProduct:
-    monitor = Automaton.from_hoa(hard) if hard is not None else None
-    return RelaxedProduct(
-        mdp, Automaton.from_hoa(hoa), *params, hard=monitor, hard_penalty=penalty
-    )
-
-
 def _observation_space(p: RelaxedProduct, max_labels: int, kind: str) -> spaces.Space[Any]:
     if kind == "discrete":
         return spaces.Discrete(p.num_states)
@@ -175,11 +157,11 @@ class ProductEnv(gym.Env[Any, np.int64]):
             "invalid_action": self.invalid_action,
             "render_mode": self.render_mode,
         }
-        return (_restore, (ProductEnv, _product_inputs(self.product), 1, kwargs))
+        return (_restore, (ProductEnv, self.product, 1, kwargs))
 
 
-def _restore(cls: type, inputs: tuple[Any, ...], num_envs: int, kwargs: dict[str, Any]) -> Any:
-    product = _rebuild(*inputs)
+def _restore(cls: type, product: RelaxedProduct, num_envs: int, kwargs: dict[str, Any]) -> Any:
+    # The product pickles itself (its one serialization, product/serial.rs).
     if cls is ProductEnv:
         return ProductEnv(product, **kwargs)
     return cls(product, num_envs, **kwargs)
@@ -284,8 +266,7 @@ class VectorProductEnv(VectorEnv[Any, Any, Any]):
             "observation": self.observation,
             "invalid_action": self.invalid_action,
         }
-        inputs = _product_inputs(self.product)
-        return (_restore, (VectorProductEnv, inputs, self.num_envs, kwargs))
+        return (_restore, (VectorProductEnv, self.product, self.num_envs, kwargs))
 
 
 if ENV_ID not in gym.registry:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -12,6 +13,11 @@ from ldgba_rl import run, scenarios
 from ldgba_rl.run import RunFolderError
 from ldgba_rl.scenario import REWARDS, Scenario
 from ldgba_rl.training import TrainingInterrupted, TrainResult
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on 3.10 only
+    import tomli as tomllib
 
 __all__ = ["RunFolderError", "add_demo", "add_train"]
 
@@ -38,6 +44,18 @@ def _seed(text: str) -> int:
     return value
 
 
+def _setting(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` with VALUE read as a TOML value (a bare word is a string)."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    try:
+        parsed = tomllib.loads(f"v = {value}")["v"]
+    except tomllib.TOMLDecodeError:
+        parsed = value
+    return key.strip(), parsed
+
+
 def add_train(sub: Any, positive_int: Callable[[str], int]) -> None:
     """Register ``train``."""
     p = sub.add_parser(
@@ -53,6 +71,10 @@ def add_train(sub: Any, positive_int: Callable[[str], int]) -> None:
     p.add_argument("--reward", choices=REWARDS,
                    help="override [train] reward; 'paper' also takes β, γ and r_acc from [paper]")
     p.add_argument("--beta", type=_non_negative_float, metavar="B", help="override β")
+    p.add_argument("--set", action="append", type=_setting, default=[], metavar="KEY=VALUE",
+                   help="override any [train] parameter (repeatable; VALUE in TOML syntax, "
+                   "e.g. --set gamma=0.99 --set 'exploration={kind=\"constant\",value=0.1}'; "
+                   "the keys are listed in docs/learning.md)")
     p.add_argument("--out", metavar="DIR", help="run folder (default runs/<scenario>-<seed>)")
     p.add_argument("--force", action="store_true", help="write into a non-empty run folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -105,6 +127,8 @@ def _train(scenario: Scenario, progress: bool, checkpoint: str | None = None,
 def _run_train(args: argparse.Namespace, out: TextIO) -> int:
     base = _load(args.scenario)
     scenario = base.with_overrides(args.episodes, args.seed, args.reward, args.beta)
+    if args.set:
+        scenario = scenario.with_params(dict(args.set))
     seed = scenario.train_params["seed"]
     folder = Path(args.out) if args.out else Path("runs") / f"{scenario.name}-{seed}"
     # The product is built before the folder is made, so a bad scenario leaves nothing behind.

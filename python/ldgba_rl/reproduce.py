@@ -50,10 +50,10 @@ def build(sc: Scenario, variant: str, reward: str) -> RelaxedProduct:
         params["mode"] = "rabin"
     elif variant != "e-ldgba":
         raise ValueError(f"unknown variant {variant!r}; the variants are {', '.join(VARIANTS)}")
-    if sc.hard is not None:
-        params["hard"] = sc.hard
-        params["hard_penalty"] = sc.train_params.get("hard_penalty")
-    return RelaxedProduct(sc.mdp(), aut, **params)
+    if sc.hard is None:
+        return RelaxedProduct(sc.mdp(), aut, **params)
+    penalty = sc.train_params.get("hard_penalty")
+    return RelaxedProduct(sc.mdp(), aut, **params, hard=sc.hard, hard_penalty=penalty)
 
 
 @dataclass
@@ -100,12 +100,7 @@ def run_curve(sc: Scenario, variant: str, reward: str, seed: int, episodes: int,
               ref: Reference) -> Curve:
     """Train one run in chunks of `every` episodes, evaluating the greedy policy after each."""
     product = build(sc, variant, reward)
-    t = sc.train_params
-    trainer = Trainer(product, episodes=episodes, horizon=t["horizon"], seed=seed,
-                      exploration=t["exploration"], learning_rate=t["learning_rate"],
-                      random_start=t["random_start"],
-                      zero_cost_exploration=t["zero_cost_exploration"],
-                      counterfactual=t["counterfactual"])
+    trainer = Trainer(product, **{**sc.learner_params(), "episodes": episodes, "seed": seed})
     curve = Curve(sc.name, variant, reward, seed)
     while not trainer.finished:
         start = time.perf_counter()

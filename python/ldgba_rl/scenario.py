@@ -23,9 +23,10 @@ from ldgba_rl._ldgba import (
     LdgbaError,
     RelaxedProduct,
     TrainError,
-    normalize_schedule,
+    check_params,
+    param_specs,
 )
-from ldgba_rl.training import DEFAULT_EXPLORATION, DEFAULT_LEARNING_RATE, TrainResult, train
+from ldgba_rl.training import TrainResult, train
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -50,8 +51,8 @@ class ScenarioError(LdgbaError):
 ScenarioError.__module__ = "ldgba_rl"
 
 MDP_KINDS = ("unicycle", "slippery", "csrl", "region_graph", "office", "json")
-REWARDS = ("multi-discount", "paper")
-MODES = ("relaxed", "standard", "plain")
+_SPECS = {s["name"]: s for s in param_specs()}
+REWARDS = tuple(_SPECS["reward"]["choices"])
 
 
 def _is_int(v: Any) -> bool:
@@ -107,21 +108,10 @@ _MDP_REQUIRED = {
     "unicycle": ("map", "start"), "slippery": ("map", "start", "p"), "csrl": ("map", "start", "p"),
     "region_graph": ("regions", "edges", "start"), "office": (), "json": (),
 }
-_TRAIN: dict[str, Rule] = {
-    "episodes": _int_at_least(1), "horizon": _int_at_least(1), "seed": _int_at_least(0),
-    "mode": ((lambda v: v in MODES), "one of " + ", ".join(f"'{m}'" for m in MODES)),
-    "reward": ((lambda v: v in REWARDS), "one of " + ", ".join(f"'{r}'" for r in REWARDS)),
-    "beta": _NONNEG, "gamma": _OPEN01, "gamma_b": _OPEN01, "r_acc": _FINITE,
-    "random_start": _BOOL, "zero_cost_exploration": _PROB,
-    "exploration": _TABLE, "learning_rate": _TABLE, "hard_penalty": _NONNEG,
-    "counterfactual": _BOOL,
-}
-_TRAIN_DEFAULTS: dict[str, Any] = {
-    "seed": 0, "mode": "relaxed", "reward": "multi-discount", "beta": 1.0, "gamma": 0.999,
-    "gamma_b": 0.9, "r_acc": 10.0, "random_start": True, "zero_cost_exploration": 0.5,
-    "counterfactual": False,
-    "exploration": DEFAULT_EXPLORATION, "learning_rate": DEFAULT_LEARNING_RATE,
-}
+TRAIN_KEYS = tuple(s["name"] for s in param_specs() if s["group"] == "train")
+"""The ``[train]`` keys that configure the learner (the rest configure the product)."""
+PRODUCT_KEYS = tuple(s["name"] for s in param_specs() if s["group"] == "product")
+"""The ``[train]`` keys that configure the product and its reward."""
 _PAPER: dict[str, Rule] = {"beta": _NONNEG, "gamma": _OPEN01, "r_acc": _FINITE,
                            "horizon": _int_at_least(1), "episodes": _int_at_least(1)}
 
@@ -220,17 +210,7 @@ class Scenario:
                                     f"mdp.{key}")
         if kind == "json":
             mdp = _inline_json(mdp, source, base, fail)
-        train_table = dict(data["train"])
-        check(train_table, "train", _TRAIN)
-        for key in ("episodes", "horizon"):
-            if key not in train_table:
-                raise ScenarioError(f"[train] needs the key '{key}'", source, None, f"train.{key}")
-        params = {**copy.deepcopy(_TRAIN_DEFAULTS), **train_table}
-        for which in ("exploration", "learning_rate"):
-            try:
-                params[which] = dict(normalize_schedule(which, params[which]))
-            except TrainError as e:
-                raise fail(f"train.{e}", "train", which) from None
+        params = _train_table(dict(data["train"]), source, fail)
         paper = dict(data.get("paper", {}))
         check(paper, "paper", _PAPER)
         if "hard_penalty" in params and "hard" not in data:
@@ -280,7 +260,7 @@ class Scenario:
         reward = reward or t["reward"]
         if reward not in REWARDS:
             raise TrainError(f"reward must be one of {', '.join(REWARDS)}, not {reward!r}")
-        out = {k: t[k] for k in ("mode", "beta", "gamma", "gamma_b", "r_acc")}
+        out = {k: t[k] for k in PRODUCT_KEYS if k in t and k != "hard_penalty"}
         out["reward"] = reward
         if reward == "paper":
             out.update({k: self.paper[k] for k in ("beta", "gamma", "r_acc") if k in self.paper})
@@ -299,8 +279,8 @@ class Scenario:
             with _located(self.source):
                 return RelaxedProduct(model, task, **params)
         with _located(f"{self.source}: hard"):
-            return RelaxedProduct(model, task, **params, hard=self.hard,
-                                  hard_penalty=self.train_params.get("hard_penalty"))
+            penalty = self.train_params.get("hard_penalty")
+            return RelaxedProduct(model, task, **params, hard=self.hard, hard_penalty=penalty)
 
     def train(
         self,
@@ -313,20 +293,16 @@ class Scenario:
     ) -> TrainResult:
         """Train with the scenario's parameters and these overrides; `options` go to
         :func:`ldgba_rl.train` (``checkpoint``, ``checkpoint_every``, ``resume``, ...)."""
-        t = self.train_params
-        return train(
-            self.product(reward, beta),
-            episodes=t["episodes"] if episodes is None else episodes,
-            horizon=t["horizon"],
-            seed=t["seed"] if seed is None else seed,
-            exploration=t["exploration"],
-            learning_rate=t["learning_rate"],
-            random_start=t["random_start"],
-            zero_cost_exploration=t["zero_cost_exploration"],
-            counterfactual=t["counterfactual"],
-            progress=progress,
-            **options,
-        )
+        params = self.learner_params()
+        if episodes is not None:
+            params["episodes"] = episodes
+        if seed is not None:
+            params["seed"] = seed
+        return train(self.product(reward, beta), progress=progress, **params, **options)
+
+    def learner_params(self) -> dict[str, Any]:
+        """The ``[train]`` parameters of the learner (keywords of :func:`ldgba_rl.train`)."""
+        return {k: copy.deepcopy(self.train_params[k]) for k in TRAIN_KEYS}
 
     # -- writing ---------------------------------------------------------------------------
 
@@ -351,6 +327,19 @@ class Scenario:
             (new.paper if t["reward"] == "paper" else t)["beta"] = beta
         return new
 
+    def with_params(self, params: Mapping[str, Any]) -> Scenario:
+        """A copy with ``[train]`` values replaced (with the paper's reward, β, γ and r_acc go
+        where that reward reads them, ``[paper]``), re-read so that a bad value raises
+        :class:`ScenarioError` naming its key."""
+        new = copy.deepcopy(self)
+        t = new.train_params
+        t.update({k: v for k, v in params.items() if k not in ("beta", "gamma", "r_acc")})
+        for key in ("beta", "gamma", "r_acc"):
+            if key in params:
+                (new.paper if t["reward"] == "paper" else t)[key] = params[key]
+        return Scenario.from_text(new.to_toml(), source=f"{self.source} with {dict(params)}",
+                                  name=self.name)
+
     def to_toml(self) -> str:
         """TOML text that :meth:`from_text` reads back to an equal scenario."""
         doc: dict[str, Any] = {"name": self.name}
@@ -364,6 +353,22 @@ class Scenario:
         if self.paper:
             doc["paper"] = self.paper
         return _toml.dumps(doc)
+
+
+def _train_table(table: dict[str, Any], source: str, fail: Any) -> dict[str, Any]:
+    """The ``[train]`` table checked by the core's parameter table, defaults filled in
+    (unset optional parameters left out, as TOML has no null)."""
+    try:
+        params = check_params(table)
+    except TrainError as e:
+        key = getattr(e, "key", None)
+        text = str(e)
+        message = f"train.{text}" if key and text.startswith(key) else f"[train]: {text}"
+        raise fail(message, "train", key) from None
+    for key in ("episodes", "horizon"):
+        if key not in table:
+            raise ScenarioError(f"[train] needs the key '{key}'", source, None, f"train.{key}")
+    return {k: v for k, v in params.items() if v is not None}
 
 
 def _decode_position(e: Exception) -> tuple[int | None, str]:

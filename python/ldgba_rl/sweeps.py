@@ -18,13 +18,12 @@ from typing import Any
 from tqdm import tqdm
 
 from ldgba_rl import run, scenarios as shipped
+from ldgba_rl._ldgba import param_specs
 from ldgba_rl.scenario import Scenario
 
 BACKENDS = ("threads", "ray")
 
-SWEEPABLE = ("episodes", "horizon", "mode", "reward", "beta", "gamma", "gamma_b", "r_acc",
-             "random_start", "zero_cost_exploration", "exploration", "learning_rate",
-             "counterfactual")
+SWEEPABLE = tuple(s["name"] for s in param_specs() if s["name"] != "seed")
 """``[train]`` keys a sweep may vary (the seed has its own argument)."""
 
 TIMING = ("seconds", "steps_per_second", "exact.seconds")
@@ -45,14 +44,7 @@ def with_params(sc: Scenario, params: Mapping[str, Any], seed: int) -> Scenario:
     if unknown:
         raise ValueError(f"cannot sweep {', '.join(unknown)}; the sweepable keys are "
                          f"{', '.join(SWEEPABLE)}")
-    new = sc.with_overrides(seed=seed)
-    t = new.train_params
-    t.update({k: v for k, v in params.items() if k not in ("beta", "gamma", "r_acc")})
-    for key in ("beta", "gamma", "r_acc"):
-        if key in params:
-            (new.paper if t["reward"] == "paper" else t)[key] = params[key]
-    return Scenario.from_text(new.to_toml(), source=f"{sc.source} with {dict(params)}",
-                              name=sc.name)
+    return sc.with_overrides(seed=seed).with_params(params)
 
 
 def _flatten(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:

@@ -9,25 +9,46 @@ stays available.
 
 from __future__ import annotations
 
+import copy
 import os
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from tqdm import tqdm
 
-from ldgba_rl._ldgba import Policy, RelaxedProduct, Trainer, TrainerGroup, TrainError
+from ldgba_rl._ldgba import (
+    Policy,
+    RelaxedProduct,
+    Trainer,
+    TrainerGroup,
+    TrainError,
+    param_specs,
+)
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
+    from ldgba_rl._ldgba import _TrainParams
 
 Schedule = Mapping[str, Any]
 
-DEFAULT_EXPLORATION: dict[str, Any] = {"kind": "linear", "start": 1.0, "end": 0.05, "fraction": 0.5}
-"""ε falls linearly from 1 to 0.05 over the first half of training (measured on case 1, SPEC §7)."""
+DEFAULTS: dict[str, Any] = {spec["name"]: spec["default"] for spec in param_specs()}
+"""Every parameter's default, from the core's one table (docs/learning.md)."""
 
-DEFAULT_LEARNING_RATE: dict[str, Any] = {"kind": "polynomial", "omega": 0.5}
+DEFAULT_EXPLORATION: dict[str, Any] = DEFAULTS["exploration"]
+"""ε falls linearly from 1 to 0.05 over the first half of training (measured on case 1)."""
+
+DEFAULT_LEARNING_RATE: dict[str, Any] = DEFAULTS["learning_rate"]
 """α = N(x, u)^-0.5 (measured on case 1 against the exact optimum, docs/learning.md)."""
+
+def defaults() -> dict[str, Any]:
+    """Every parameter's default (a fresh copy of :data:`DEFAULTS`)."""
+    return copy.deepcopy(DEFAULTS)
+
 
 PAPER_EXPLORATION: dict[str, Any] = {"kind": "inverse"}
 """The paper's ε_k = 1/k."""
@@ -144,27 +165,21 @@ def _loop(run: Any, total: int, done: int, chunks: _Chunks, bar: Any) -> None:
 def train(
     product: RelaxedProduct,
     *,
-    episodes: int,
-    horizon: int,
-    seed: int = 0,
-    exploration: Schedule | None = None,
-    learning_rate: Schedule | None = None,
-    random_start: bool = True,
-    zero_cost_exploration: float = 0.5,
-    counterfactual: bool = False,
     progress: bool = True,
     chunk_episodes: int | None = None,
     checkpoint: str | os.PathLike[str] | None = None,
     checkpoint_every: int | None = None,
     resume: str | os.PathLike[str] | None = None,
+    **params: Unpack[_TrainParams],
 ) -> TrainResult:
     """Q-learning (paper Alg. 3) on `product`, reproducible from `seed`.
 
-    Schedules are dicts: exploration ``{"kind": "linear", "start", "end", "fraction"}``,
+    `params` are the training parameters of :func:`ldgba_rl.param_specs` (``episodes`` and
+    ``horizon`` required; docs/learning.md lists them with defaults and ranges). Schedules
+    are dicts: exploration ``{"kind": "linear", "start", "end", "fraction"}``,
     ``{"kind": "exponential", "start", "end", "rate"}``, ``{"kind": "constant", "value"}`` or
     ``{"kind": "inverse"}``; learning rate ``{"kind": "polynomial", "omega"}``,
-    ``{"kind": "constant", "value"}`` or ``{"kind": "inverse"}``. ``None`` means the measured
-    defaults :data:`DEFAULT_EXPLORATION` and :data:`DEFAULT_LEARNING_RATE`. Bad values raise
+    ``{"kind": "constant", "value"}`` or ``{"kind": "inverse"}``. Bad values raise
     ``TrainError``. Ctrl-C raises :class:`TrainingInterrupted` carrying the partial result.
 
     With `checkpoint`, the run's complete state is written there (atomically) every
@@ -180,17 +195,8 @@ def train(
         or checkpoint_every < 1
     ):
         raise TrainError(f"checkpoint_every must be a positive integer, got {checkpoint_every!r}")
-    hyper = {
-        "episodes": episodes,
-        "horizon": horizon,
-        "seed": seed,
-        "exploration": DEFAULT_EXPLORATION if exploration is None else exploration,
-        "learning_rate": DEFAULT_LEARNING_RATE if learning_rate is None else learning_rate,
-        "random_start": random_start,
-        "zero_cost_exploration": zero_cost_exploration,
-        "counterfactual": counterfactual,
-    }
-    trainer = Trainer(product, **hyper)
+    trainer = Trainer(product, **params)
+    episodes, horizon, seed = (trainer.config[k] for k in ("episodes", "horizon", "seed"))
     if resume is not None:
         trainer = _resumed(Path(resume), trainer, product)
     every = checkpoint_every or max(1, episodes // 10)
@@ -231,12 +237,7 @@ def _resumed(path: Path, fresh: Trainer, product: RelaxedProduct) -> Trainer:
         diff = sorted(k for k in fresh.config if trainer.config.get(k) != fresh.config[k])
         raise TrainError(f"{path}: the checkpoint was made with other parameters "
                          f"({', '.join(diff)}); resume with the same ones")
-    def identity(p: RelaxedProduct) -> tuple[Any, ...]:
-        hard = p.hard.to_hoa() if p.hard is not None else None
-        return (product_config(p), p.mdp.to_json(), p.automaton.to_hoa(epsilon="keep"),
-                hard, p.hard_penalty)
-
-    if identity(trainer.product) != identity(product):
+    if trainer.product != product:
         raise TrainError(f"{path}: the checkpoint was made on another product (MDP, "
                          "automaton, hard task, mode or reward parameters differ)")
     return trainer
@@ -247,15 +248,9 @@ def train_many(
     *,
     seeds: Iterable[int],
     threads: int | None = None,
-    episodes: int,
-    horizon: int,
-    exploration: Schedule | None = None,
-    learning_rate: Schedule | None = None,
-    random_start: bool = True,
-    zero_cost_exploration: float = 0.5,
-    counterfactual: bool = False,
     progress: bool = True,
     chunk_episodes: int | None = None,
+    **params: Unpack[_TrainParams],
 ) -> list[TrainResult]:
     """Independent runs of :func:`train`, one per seed, on `threads` threads (default: one
     per core). Each result equals ``train(..., seed=s)``, whatever the thread count.
@@ -266,17 +261,8 @@ def train_many(
     seed_list: Sequence[int] = list(seeds)
     if not seed_list:
         return []
-    group = TrainerGroup(
-        product,
-        seeds=list(seed_list),
-        episodes=episodes,
-        horizon=horizon,
-        exploration=DEFAULT_EXPLORATION if exploration is None else exploration,
-        learning_rate=DEFAULT_LEARNING_RATE if learning_rate is None else learning_rate,
-        random_start=random_start,
-        zero_cost_exploration=zero_cost_exploration,
-        counterfactual=counterfactual,
-    )
+    group = TrainerGroup(product, seeds=list(seed_list), **params)
+    episodes, horizon = (params.get(k, 0) for k in ("episodes", "horizon"))
     workers = threads if threads is not None else (os.cpu_count() or 1)
     # The speed measured is that of the whole group: scale the chunk so each takes the same time.
     chunks = _Chunks(chunk_episodes, horizon * max(1, len(seed_list) // max(1, workers)))

@@ -10,9 +10,9 @@ use ldgba_core::analysis::{evaluate, feasibility_hard, feasibility_with, Feasibi
 use ldgba_core::learn::{Policy, TrainConfig, Trainer};
 use ldgba_core::mdp::{Choice, Mdp, Transition};
 use ldgba_core::product::{
-    safety_monitor, HardError, HardSpec, Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS,
+    monitor_from_ltl, safety_monitor, HardError, HardSpec, Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS,
 };
-use ldgba_core::{translate, translate_formula, Automaton, TranslateOptions};
+use ldgba_core::{translate, Automaton, TranslateOptions};
 use rand::Rng;
 use std::sync::Arc;
 
@@ -56,10 +56,7 @@ fn safety_text<R: Rng>(rng: &mut R, size: usize, aps: usize) -> String {
 }
 
 fn monitor_of(text: &str) -> Result<Automaton, HardError> {
-    let opts = TranslateOptions::default();
-    let aut = translate(text, &opts).unwrap();
-    let neg = translate(&format!("!({text})"), &opts).unwrap();
-    safety_monitor(&aut, Some(&neg), &all_letters(), 100_000)
+    monitor_from_ltl(text, &all_letters(), 100_000)
 }
 
 #[test]
@@ -90,10 +87,7 @@ fn random_formulas_are_monitored_exactly_or_refused() {
         let size = rng.random_range(1..=10);
         let f = random_formula(&mut arena, &mut rng, size, &aps);
         let text = ldgba_core::ltl::to_string(&arena, f);
-        let opts = TranslateOptions::default();
-        let aut = translate_formula(&mut arena, f, &opts).map_err(|e| e.to_string())?;
-        let neg = translate(&format!("!({text})"), &opts).map_err(|e| e.to_string())?;
-        match safety_monitor(&aut, Some(&neg), &all_letters(), 100_000) {
+        match monitor_from_ltl(&text, &all_letters(), 100_000) {
             Ok(m) => Checker::new(&arena, f, CheckConfig::STANDARD, &mut rng)
                 .check_language(&m, "monitor"),
             Err(HardError::NotSafety | HardError::Unsatisfiable) => {

@@ -11,7 +11,7 @@ use ldgba_core::learn::{
     PolicyFileError as CorePolicyFileError,
 };
 use ldgba_core::mdp::MdpError as CoreMdpError;
-use ldgba_core::product::ProductError as CoreProductError;
+use ldgba_core::product::{HardError as CoreHardError, ProductError as CoreProductError};
 use ldgba_core::{ParseError as CoreParseError, TranslateError as CoreTranslateError};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
@@ -236,6 +236,23 @@ impl From<CoreError> for PyErr {
                     v.setattr("needed", m.needed)?;
                     v.setattr("limit", m.limit)
                 })
+            }
+            CoreError::Product(CoreProductError::UnknownAp { name, aps }) => unknown_ap_of(
+                &name,
+                &aps,
+                "the MDP does not label the task's atomic proposition",
+                "the MDP",
+            ),
+            CoreError::Product(CoreProductError::Hard(CoreHardError::UnknownAp { name, aps })) => {
+                unknown_ap_of(
+                    &name,
+                    &aps,
+                    "the MDP does not label the hard task's atomic proposition",
+                    "the MDP",
+                )
+            }
+            CoreError::Product(CoreProductError::Hard(CoreHardError::Translate(t))) => {
+                CoreError::Translate(t).into()
             }
             CoreError::Product(p) => ProductError::new_err(p.to_string()),
             CoreError::PolicyFile(f) => {

@@ -12,7 +12,7 @@ mod formula;
 mod mdp;
 mod policy;
 mod product;
-mod schedule;
+mod params;
 mod train;
 mod word;
 
@@ -24,7 +24,9 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(formula::parse_ltl, m)?)?;
-    m.add_function(wrap_pyfunction!(schedule::normalize_schedule, m)?)?;
+    m.add_function(wrap_pyfunction!(params::normalize_schedule, m)?)?;
+    m.add_function(wrap_pyfunction!(params::param_specs, m)?)?;
+    m.add_function(wrap_pyfunction!(params::check_params, m)?)?;
     m.add_function(wrap_pyfunction!(bench::lcrl_bench_grid, m)?)?;
     m.add("LCRL_BENCH_TASK", ldgba_core::mdp::LCRL_BENCH_TASK)?;
     m.add_class::<formula::PyFormula>()?;

@@ -3,39 +3,37 @@
 use std::sync::Arc;
 
 use ldgba_core::automaton::Automaton;
-use ldgba_core::learn::{mode_name, parse_mode, parse_reward, reward_name};
+use ldgba_core::config::{Group, Params};
 use ldgba_core::mdp::Mdp;
 use ldgba_core::product::{
-    safety_monitor, ActionKind, HardSpec, Product, RewardConfig, StateParts, DEFAULT_MAX_PAIRS,
+    mode_name, monitor_from_automaton, monitor_from_ltl, reward_name, ActionKind, HardSpec,
+    Product, StateParts, HARD_MAX_STATES,
 };
-use ldgba_core::{translate, TranslateOptions};
-use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyIndexError, PyTypeError};
 use pyo3::prelude::*;
-use pyo3::types::PyString;
+use pyo3::types::{PyDict, PyString};
 
 use crate::automaton::PyAutomaton;
-use crate::errors::{core_call, unknown_ap_of, CoreError};
+use crate::errors::{core_call, CoreError};
+use crate::params::{params_dict, params_from};
 use crate::formula::PyFormula;
 use crate::mdp::PyMdp;
 
-/// Cap on the states of a hard task's monitor and of its safety check.
-const HARD_MAX_STATES: usize = 100_000;
-
-/// The monitor of a hard task given as LTL text, a `Formula` or an `Automaton`: formulas are
-/// proved safety through their negation's automaton; automata must be safety by their marks.
+/// The monitor of a hard task given as LTL text, a `Formula` or an `Automaton` (the core's
+/// [`monitor_from_ltl`] and [`monitor_from_automaton`]).
 pub(crate) fn hard_monitor(
     py: Python<'_>,
     hard: &Bound<'_, PyAny>,
     mdp: &Mdp,
 ) -> PyResult<Automaton> {
-    let text = if let Ok(a) = hard.cast::<PyAutomaton>() {
+    let m = mdp.clone();
+    if let Ok(a) = hard.cast::<PyAutomaton>() {
         let aut = a.get().core().clone();
-        check_aps(&aut, mdp, "hard task")?;
-        let m = mdp.clone();
         return core_call(py, "hard task", move || {
-            safety_monitor(&aut, None, &m, HARD_MAX_STATES)
+            monitor_from_automaton(&aut, &m, HARD_MAX_STATES)
         });
-    } else if let Ok(f) = hard.cast::<PyFormula>() {
+    }
+    let text = if let Ok(f) = hard.cast::<PyFormula>() {
         f.str()?.to_str()?.to_owned()
     } else if let Ok(s) = hard.cast::<PyString>() {
         s.to_str()?.to_owned()
@@ -45,32 +43,12 @@ pub(crate) fn hard_monitor(
             hard.get_type().name()?
         )));
     };
-    let t = text.clone();
-    let aut = core_call(py, "translate", move || {
-        translate(&t, &TranslateOptions::default())
-    })?;
-    check_aps(&aut, mdp, "hard task")?;
-    let m = mdp.clone();
-    core_call(py, "hard task", move || -> Result<Automaton, CoreError> {
-        let neg = translate(&format!("!({text})"), &TranslateOptions::default())?;
-        Ok(safety_monitor(&aut, Some(&neg), &m, HARD_MAX_STATES)?)
+    core_call(py, "hard task", move || {
+        monitor_from_ltl(&text, &m, HARD_MAX_STATES)
     })
 }
 
-/// `UnknownApError` naming the first AP of `aut` the MDP does not label.
-fn check_aps(aut: &Automaton, mdp: &Mdp, what: &str) -> PyResult<()> {
-    match aut.aps.iter().find(|ap| mdp.ap_index(ap).is_none()) {
-        Some(ap) => Err(unknown_ap_of(
-            ap,
-            &mdp.aps,
-            &format!("the MDP does not label the {what}'s atomic proposition"),
-            "the MDP",
-        )),
-        None => Ok(()),
-    }
-}
-
-/// The product MDP of SPEC §6, compiled for learning; immutable.
+/// The product MDP (docs/learning.md), compiled for learning; immutable.
 #[pyclass(frozen, name = "RelaxedProduct", module = "ldgba_rl")]
 pub struct PyProduct {
     inner: Arc<Product>,
@@ -103,32 +81,21 @@ impl PyProduct {
 
 #[pymethods]
 impl PyProduct {
-    /// Build the product; `mode` is "relaxed", "standard", "plain" or "rabin", `reward`
-    /// "multi-discount" or "paper". `soft` names the automaton too; `hard` (LTL text, a
-    /// `Formula` or an `Automaton`) is a safety task read with the real label and never
-    /// relaxed: a label it rejects ends the episode with reward `-hard_penalty`. An AP unknown
-    /// to the MDP raises `UnknownApError`; bad reward parameters raise `TrainError`.
+    /// Build the product; the keywords are the product parameters of
+    /// `ldgba_rl.param_specs()` (`mode` "relaxed", "standard", "plain" or "rabin", `reward`
+    /// "multi-discount" or "paper", `beta`, ...). `soft` names the automaton too; `hard` (LTL
+    /// text, a `Formula` or an `Automaton`) is a safety task read with the real label and
+    /// never relaxed: a label it rejects ends the episode with reward `-hard_penalty`. An AP
+    /// unknown to the MDP raises `UnknownApError`; bad parameters raise `TrainError`.
     #[new]
-    #[pyo3(signature = (
-        mdp, automaton=None, mode="relaxed", reward="multi-discount", beta=1.0, gamma=0.999,
-        gamma_b=0.9, r_acc=10.0, max_pairs=DEFAULT_MAX_PAIRS, *, soft=None, hard=None,
-        hard_penalty=None
-    ))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (mdp, automaton=None, *, soft=None, hard=None, **params))]
     fn new(
         py: Python<'_>,
         mdp: &PyMdp,
         automaton: Option<&PyAutomaton>,
-        mode: &str,
-        reward: &str,
-        beta: f64,
-        gamma: f64,
-        gamma_b: f64,
-        r_acc: f64,
-        max_pairs: u64,
         soft: Option<&PyAutomaton>,
         hard: Option<&Bound<'_, PyAny>>,
-        hard_penalty: Option<f64>,
+        params: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let automaton = match (automaton, soft) {
             (Some(a), None) | (None, Some(a)) => a,
@@ -143,50 +110,65 @@ impl PyProduct {
                 ))
             }
         };
-        let mode = parse_mode(mode).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "mode must be one of 'relaxed', 'standard', 'plain', 'rabin', not '{mode}'"
-            ))
-        })?;
-        let reward_mode = parse_reward(reward).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "reward must be one of 'multi-discount', 'paper', not '{reward}'"
-            ))
-        })?;
+        let p = params_from(params, Some(Group::Product))?;
         let (m, a) = (mdp.core(), automaton.core());
-        // Checked here rather than from the core's error so that the exception carries the
-        // MDP's AP list as a list, not as joined text.
-        if let Some(ap) = a.aps.iter().find(|ap| m.ap_index(ap).is_none()) {
-            return Err(unknown_ap_of(
-                ap,
-                &m.aps,
-                "the MDP does not label the task's atomic proposition",
-                "the MDP",
-            ));
-        }
-        let cfg = RewardConfig {
-            mode: reward_mode,
-            beta,
-            gamma,
-            gamma_b,
-            r_acc,
-        };
         let hard = match hard {
             Some(h) => Some(HardSpec {
                 monitor: hard_monitor(py, h, m)?,
-                penalty: hard_penalty,
+                penalty: p.hard_penalty,
             }),
-            None if hard_penalty.is_some() => {
+            None if p.hard_penalty.is_some() => {
                 return Err(PyTypeError::new_err("hard_penalty needs a hard task"))
             }
             None => None,
         };
         let inner = core_call(py, "RelaxedProduct", move || {
-            Product::with_hard(m, a, hard.as_ref(), mode, cfg, max_pairs)
+            Product::with_hard(m, a, hard.as_ref(), p.mode, p.reward_config(), p.max_pairs)
         })?;
         Ok(PyProduct {
             inner: Arc::new(inner),
         })
+    }
+
+    /// Every product parameter (the keywords that rebuild this product).
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let mut p = Params::default();
+        p.mode = self.inner.mode;
+        p.set_reward_config(&self.inner.reward);
+        p.max_pairs = self.inner.max_pairs;
+        p.hard_penalty = self.inner.hard.as_ref().map(|h| h.1);
+        params_dict(py, &p, Some(Group::Product))
+    }
+
+    /// The product's description as JSON text (MDP, automaton, hard task, parameters):
+    /// what policy files and checkpoints store, and what `from_json` rebuilds.
+    fn to_json(&self) -> String {
+        self.inner.to_json()
+    }
+
+    /// Rebuild a product from `to_json` text.
+    #[staticmethod]
+    fn from_json(py: Python<'_>, text: String) -> PyResult<Self> {
+        let inner = core_call(py, "RelaxedProduct.from_json", move || {
+            Product::from_json(&text).map_err(CoreError::Train)
+        })?;
+        Ok(PyProduct {
+            inner: Arc::new(inner),
+        })
+    }
+
+    /// Pickling stores the description and rebuilds the product from it.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let rebuild = slf.get_type().getattr("from_json")?;
+        Ok((rebuild, (slf.get().inner.to_json(),)))
+    }
+
+    /// Products are equal when built from the same MDP, automaton, hard task and parameters.
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyProduct>()
+            .is_ok_and(|o| self.inner.same_as(&o.get().inner))
     }
 
     /// Number of product states (all (s, l, q, T) combinations).

@@ -1,7 +1,11 @@
 //! `Trainer` and `TrainerGroup`: Q-learning runs that Python advances chunk by chunk, each
 //! chunk with the GIL released, checking for Ctrl-C in between.
 
-use ldgba_core::learn::{check_training_memory, run_parallel, EpisodeStats, Policy, Trainer};
+use ldgba_core::config::{Group, Params};
+use ldgba_core::learn::{
+    check_training_memory, run_parallel, EpisodeStats, Policy, TrainConfig, Trainer,
+};
+use pyo3::exceptions::PyTypeError;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -10,7 +14,7 @@ use pyo3::types::PyDict;
 use crate::errors::{detached, CoreError, TrainError};
 use crate::policy::PyPolicy;
 use crate::product::PyProduct;
-use crate::schedule::{config_dict, seed, Hyper};
+use crate::params::{params_dict, params_from};
 
 /// One Q-learning run on a product (paper Alg. 3); `run` continues it.
 #[pyclass(name = "Trainer", module = "ldgba_rl")]
@@ -24,6 +28,37 @@ fn chunk(n: i64) -> PyResult<u64> {
         PyValueError::new_err(format!(
             "the number of episodes to run must be >= 0, got {n}"
         ))
+    })
+}
+
+/// The training configuration of keyword `params`; `required` keys must be given.
+fn train_params(
+    params: Option<&Bound<'_, PyDict>>,
+    who: &str,
+    required: &[&str],
+) -> PyResult<TrainConfig> {
+    for key in required {
+        if !params.is_some_and(|d| d.contains(key).unwrap_or(false)) {
+            return Err(PyTypeError::new_err(format!(
+                "{who}() missing required keyword argument: '{key}'"
+            )));
+        }
+    }
+    Ok(params_from(params, Some(Group::Train))?.train_config())
+}
+
+/// A training configuration as the dict `Trainer.config` shows.
+fn train_dict<'py>(py: Python<'py>, c: &TrainConfig) -> PyResult<Bound<'py, PyDict>> {
+    let mut p = Params::default();
+    p.set_train_config(c);
+    params_dict(py, &p, Some(Group::Train))
+}
+
+/// The seed of a run: an integer in [0, 2^64).
+fn seed(value: i128) -> PyResult<u64> {
+    u64::try_from(value).map_err(|_| {
+        let bound = if value < 0 { "at least 0" } else { "below 2**64" };
+        TrainError::new_err(format!("seed must be {bound}, got {value}"))
     })
 }
 
@@ -76,35 +111,13 @@ impl PyTrainer {
         Ok(PyTrainer { inner })
     }
 
-    /// A fresh run with Q = 0. Schedules are dicts (see `ldgba_rl.training`); bad values
-    /// raise `TrainError`.
+    /// A fresh run with Q = 0; the keywords are the training parameters of
+    /// `ldgba_rl.param_specs()` (`episodes` and `horizon` required). Bad values raise
+    /// `TrainError`.
     #[new]
-    #[pyo3(signature = (
-        product, *, episodes, horizon, seed=0, exploration=None, learning_rate=None,
-        random_start=true, zero_cost_exploration=0.5, counterfactual=false
-    ))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        product: &PyProduct,
-        episodes: i128,
-        horizon: i128,
-        seed: i128,
-        exploration: Option<&Bound<'_, PyAny>>,
-        learning_rate: Option<&Bound<'_, PyAny>>,
-        random_start: bool,
-        zero_cost_exploration: f64,
-        counterfactual: bool,
-    ) -> PyResult<Self> {
-        let hyper = Hyper {
-            episodes,
-            horizon,
-            exploration,
-            learning_rate,
-            random_start,
-            zero_cost_exploration,
-            counterfactual,
-        };
-        let cfg = hyper.config(self::seed(seed)?)?;
+    #[pyo3(signature = (product, **params))]
+    fn new(product: &PyProduct, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let cfg = train_params(params, "Trainer", &["episodes", "horizon"])?;
         check_training_memory(product.core(), 1).map_err(CoreError::Memory)?;
         let inner = Trainer::new(product.core().clone(), cfg).map_err(CoreError::Train)?;
         Ok(PyTrainer { inner })
@@ -162,7 +175,7 @@ impl PyTrainer {
     /// The hyper-parameters as a dict (schedules in the dict form they are given in).
     #[getter]
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        config_dict(py, self.inner.config())
+        train_dict(py, self.inner.config())
     }
 
     /// The product being learned on.
@@ -201,38 +214,23 @@ pub struct PyTrainerGroup {
 
 #[pymethods]
 impl PyTrainerGroup {
-    /// One fresh run per seed, with the hyper-parameters of `Trainer`.
+    /// One fresh run per seed, with the training parameters of `Trainer` (but `seed`).
     #[new]
-    #[pyo3(signature = (
-        product, *, seeds, episodes, horizon, exploration=None, learning_rate=None,
-        random_start=true, zero_cost_exploration=0.5, counterfactual=false
-    ))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (product, *, seeds, **params))]
     fn new(
         product: &PyProduct,
         seeds: Vec<i128>,
-        episodes: i128,
-        horizon: i128,
-        exploration: Option<&Bound<'_, PyAny>>,
-        learning_rate: Option<&Bound<'_, PyAny>>,
-        random_start: bool,
-        zero_cost_exploration: f64,
-        counterfactual: bool,
+        params: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let hyper = Hyper {
-            episodes,
-            horizon,
-            exploration,
-            learning_rate,
-            random_start,
-            zero_cost_exploration,
-            counterfactual,
-        };
+        let base = train_params(params, "TrainerGroup", &["episodes", "horizon"])?;
         check_training_memory(product.core(), seeds.len()).map_err(CoreError::Memory)?;
         let inner = seeds
             .into_iter()
             .map(|s| {
-                let cfg = hyper.config(seed(s)?)?;
+                let cfg = TrainConfig {
+                    seed: seed(s)?,
+                    ..base.clone()
+                };
                 Trainer::new(product.core().clone(), cfg).map_err(|e| CoreError::Train(e).into())
             })
             .collect::<PyResult<Vec<_>>>()?;

@@ -19,14 +19,18 @@ use rustc_hash::FxHashMap;
 pub enum HardError {
     /// The hard task mentions an AP the MDP does not label.
     #[error(
-        "atomic proposition '{name}' of the hard task is not an AP of the MDP (known: {known})"
+        "atomic proposition '{name}' of the hard task is not an AP of the MDP (known: {})",
+        .aps.join(", ")
     )]
     UnknownAp {
         /// The missing AP.
         name: String,
-        /// The MDP's APs, comma separated.
-        known: String,
+        /// The MDP's APs.
+        aps: Vec<String>,
     },
+    /// The hard task's LTL text does not translate.
+    #[error(transparent)]
+    Translate(#[from] crate::TranslateError),
     /// The automaton cannot serve (acceptance, start states, ε-jumps of a monitor).
     #[error("hard task automaton unsuitable: {0}")]
     Automaton(String),
@@ -47,6 +51,35 @@ pub enum HardError {
         /// The cap.
         limit: usize,
     },
+}
+
+/// Cap on the states of a hard task's monitor and of its safety check.
+pub const HARD_MAX_STATES: usize = 100_000;
+
+/// The monitor of a hard task given as LTL: the formula's automaton, proved safety over the
+/// MDP's labels through the automaton of its negation (module docs).
+pub fn monitor_from_ltl(text: &str, mdp: &Mdp, max_states: usize) -> Result<Automaton, HardError> {
+    let opts = crate::TranslateOptions::default();
+    let aut = crate::translate(text, &opts)?;
+    ap_bits(&aut, mdp).map_err(|name| HardError::UnknownAp {
+        name,
+        aps: mdp.aps.clone(),
+    })?;
+    let neg = crate::translate(&format!("!({text})"), &opts)?;
+    safety_monitor(&aut, Some(&neg), mdp, max_states)
+}
+
+/// The monitor of a hard task given as an automaton: safety by its own marks.
+pub fn monitor_from_automaton(
+    aut: &Automaton,
+    mdp: &Mdp,
+    max_states: usize,
+) -> Result<Automaton, HardError> {
+    ap_bits(aut, mdp).map_err(|name| HardError::UnknownAp {
+        name,
+        aps: mdp.aps.clone(),
+    })?;
+    safety_monitor(aut, None, mdp, max_states)
 }
 
 /// The distinct labels the MDP can show (bitmasks over the MDP's APs); an empty label
@@ -77,7 +110,7 @@ pub(crate) fn letters_of(
 ) -> Result<Vec<u64>, HardError> {
     let map = ap_bits(aut, mdp).map_err(|name| HardError::UnknownAp {
         name,
-        known: mdp.aps.join(", "),
+        aps: mdp.aps.clone(),
     })?;
     Ok(labels.iter().map(|&label| to_letter(&map, label)).collect())
 }

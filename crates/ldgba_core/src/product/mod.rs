@@ -13,6 +13,8 @@ pub use acceptance::{ProductAcceptance, MAX_FRONTIER_SETS};
 pub use build::{HardSpec, Product, ProductError, StateParts, Step, DEFAULT_MAX_PAIRS};
 pub use config::{ProductMode, RewardConfig, RewardMode};
 pub use frontier::advance as advance_frontier;
-pub use hard::{safety_monitor, HardError};
+pub use hard::{
+    monitor_from_automaton, monitor_from_ltl, safety_monitor, HardError, HARD_MAX_STATES,
+};
 pub use serial::{mode_name, parse_mode, parse_reward, reward_name};
 pub use step::{ActionKind, Moved};
