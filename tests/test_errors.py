@@ -92,6 +92,10 @@ def test_public_names() -> None:
         "sweep",
         "export_mdp",
         "export_product",
+        "Product",
+        "param_specs",
+        "check_params",
+        "defaults",
     }
     assert set(ldgba_rl.__all__) == expected
     assert all(hasattr(ldgba_rl, name) for name in expected)

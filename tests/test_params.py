@@ -91,7 +91,7 @@ def test_trainer_config_is_the_train_group_with_defaults() -> None:
         ({"mode": "fancy"}, "mode", "one of 'relaxed', 'standard', 'plain', 'rabin'"),
         ({"exploration": {"kind": "linear", "start": 1, "end": 0, "fraction": 2}},
          "exploration", r"'fraction' must be in \(0, 1\], got 2"),
-        ({"horizon": 2**40}, "horizon", "an integer in"),
+        ({"horizon": 2**40}, "horizon", "horizon: invalid value"),
     ],
 )
 def test_bad_values_name_their_key(table: dict[str, Any], key: str, match: str) -> None:
@@ -132,3 +132,14 @@ def test_every_product_kind_pickles_to_an_equal_product(kind: str) -> None:
     assert L.RelaxedProduct.from_json(product.to_json()) == product
     others = [p for k, p in _products().items() if k != kind]
     assert all(p != product for p in others)
+
+
+def test_q_init_starts_every_entry_there_and_learning_moves_it() -> None:
+    product = corridor_product()
+    fresh = L.Trainer(product, episodes=50, horizon=20, q_init=5.0)
+    assert (fresh.q == 5.0).all() and fresh.config["q_init"] == 5.0
+    result = L.train(product, episodes=50, horizon=20, q_init=5.0, progress=False)
+    assert (result.q < 5.0).any()
+    same = L.train(product, episodes=50, horizon=20, q_init=5.0, progress=False)
+    assert (same.q == result.q).all()
+    assert (L.train(product, episodes=50, horizon=20, progress=False).q != result.q).any()

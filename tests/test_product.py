@@ -71,9 +71,9 @@ def test_unknown_ap_lists_the_mdp_aps() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"beta": -1.0}, "beta must be finite and >= 0, got -1"),
+        ({"beta": -1.0}, "beta must be a finite number >= 0, got -1"),
         ({"beta": float("nan")}, "beta"),
-        ({"gamma": 1.0}, r"gamma must be in \(0, 1\), got 1"),
+        ({"gamma": 1.0}, r"gamma must be a number in \(0, 1\), got 1"),
         ({"gamma": 0.0}, "gamma"),
         ({"gamma_b": 1.5}, "gamma_b"),
         ({"r_acc": float("inf")}, "r_acc"),
@@ -85,9 +85,10 @@ def test_bad_reward_parameters_raise_train_error(kwargs: dict[str, float], match
 
 
 def test_bad_mode_names() -> None:
-    with pytest.raises(ValueError, match="relaxed.*standard.*plain"):
+    # Mode and reward names are parameters of the one table: TrainError names the key.
+    with pytest.raises(TrainError, match="relaxed.*standard.*plain"):
         corridor_product(mode="fancy")
-    with pytest.raises(ValueError, match="multi-discount.*paper"):
+    with pytest.raises(TrainError, match="multi-discount.*paper"):
         corridor_product(reward="bonus")
 
 

@@ -126,10 +126,10 @@ def test_ctrl_c_keeps_the_partial_result() -> None:
         ({"learning_rate": {"kind": "polynomial", "omega": 0.0}}, r"'omega' must be in \(0, 1\]"),
         ({"learning_rate": {"kind": "polynomial"}}, "missing key 'omega'"),
         ({"learning_rate": {"kind": "adam"}}, "unknown kind 'adam'"),
-        ({"episodes": 0}, "episodes must be at least 1, got 0"),
-        ({"horizon": -3}, "horizon must be at least 1"),
-        ({"seed": -1}, "seed must be at least 0"),
-        ({"zero_cost_exploration": 2.0}, "zero_cost_exploration must be in"),
+        ({"episodes": 0}, "episodes must be an integer >= 1, got 0"),
+        ({"horizon": -3}, "horizon must be an integer >= 1"),
+        ({"seed": -1}, "seed must be an integer >= 0"),
+        ({"zero_cost_exploration": 2.0}, "zero_cost_exploration must be a number in"),
     ],
 )
 def test_bad_hyper_parameters(kwargs: dict[str, Any], match: str) -> None:

@@ -180,6 +180,7 @@ class _TrainParams(TypedDict, total=False):
     random_start: bool
     zero_cost_exploration: float
     counterfactual: bool
+    q_init: float
 
 class _ProductParams(TypedDict, total=False):
     """The product parameters of ``param_specs()`` (group "product"), as keywords."""
@@ -285,7 +286,7 @@ class RelaxedProduct:
     ) -> RelaxedProduct: ...
     def __reduce__(self) -> tuple[Any, tuple[str]]:
         """Pickling stores ``to_json()`` and rebuilds with ``from_json``."""
-    def __eq__(self, other: object) -> bool:
+    def __eq__(self, value: object, /) -> bool:
         """Built from the same MDP, automaton, hard task and parameters."""
     @property
     def params(self) -> dict[str, Any]:

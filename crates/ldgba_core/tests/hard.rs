@@ -10,7 +10,8 @@ use ldgba_core::analysis::{evaluate, feasibility_hard, feasibility_with, Feasibi
 use ldgba_core::learn::{Policy, TrainConfig, Trainer};
 use ldgba_core::mdp::{Choice, Mdp, Transition};
 use ldgba_core::product::{
-    monitor_from_ltl, safety_monitor, HardError, HardSpec, Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS,
+    monitor_from_ltl, safety_monitor, HardError, HardSpec, Product, ProductMode, RewardConfig,
+    DEFAULT_MAX_PAIRS,
 };
 use ldgba_core::{translate, Automaton, TranslateOptions};
 use rand::Rng;

@@ -10,9 +10,9 @@ mod env;
 mod errors;
 mod formula;
 mod mdp;
+mod params;
 mod policy;
 mod product;
-mod params;
 mod train;
 mod word;
 

@@ -28,15 +28,16 @@ pub fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
     } else if let Ok(f) = obj.cast::<PyFloat>() {
         // NaN and infinities have no JSON form: a string keeps them out of every range.
         let x = f.value();
-        Ok(serde_json::Number::from_f64(x).map_or_else(|| Value::from(x.to_string()), Value::Number))
+        Ok(serde_json::Number::from_f64(x)
+            .map_or_else(|| Value::from(x.to_string()), Value::Number))
     } else if let Ok(s) = obj.cast::<PyString>() {
         Ok(Value::from(s.to_str()?))
     } else if let Ok(d) = obj.cast::<PyDict>() {
         let mut m = Map::new();
         for (k, v) in d.iter() {
-            let key: String = k
-                .extract()
-                .map_err(|_| PyTypeError::new_err(format!("parameter keys must be str, not {k}")))?;
+            let key: String = k.extract().map_err(|_| {
+                PyTypeError::new_err(format!("parameter keys must be str, not {k}"))
+            })?;
             m.insert(key, to_json(&v)?);
         }
         Ok(Value::Object(m))
@@ -106,7 +107,11 @@ pub fn params_from(table: Option<&Bound<'_, PyDict>>, group: Option<Group>) -> P
 }
 
 /// Every parameter of `group` as a dict.
-pub fn params_dict<'py>(py: Python<'py>, p: &Params, group: Option<Group>) -> PyResult<Bound<'py, PyDict>> {
+pub fn params_dict<'py>(
+    py: Python<'py>,
+    p: &Params,
+    group: Option<Group>,
+) -> PyResult<Bound<'py, PyDict>> {
     to_py(py, &Value::Object(p.to_map(group)))?
         .cast_into::<PyDict>()
         .map_err(Into::into)
@@ -121,7 +126,14 @@ pub fn param_specs(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
         .map(|s| {
             let d = PyDict::new(py);
             d.set_item("name", s.name)?;
-            d.set_item("group", if s.group == Group::Train { "train" } else { "product" })?;
+            d.set_item(
+                "group",
+                if s.group == Group::Train {
+                    "train"
+                } else {
+                    "product"
+                },
+            )?;
             let default = Params::default_of(s.name).unwrap_or(Value::Null);
             d.set_item("default", to_py(py, &default)?)?;
             d.set_item("range", s.range.describe())?;

@@ -15,9 +15,9 @@ use pyo3::types::{PyDict, PyString};
 
 use crate::automaton::PyAutomaton;
 use crate::errors::{core_call, CoreError};
-use crate::params::{params_dict, params_from};
 use crate::formula::PyFormula;
 use crate::mdp::PyMdp;
+use crate::params::{params_dict, params_from};
 
 /// The monitor of a hard task given as LTL text, a `Formula` or an `Automaton` (the core's
 /// [`monitor_from_ltl`] and [`monitor_from_automaton`]).

@@ -5,16 +5,16 @@ use ldgba_core::config::{Group, Params};
 use ldgba_core::learn::{
     check_training_memory, run_parallel, EpisodeStats, Policy, TrainConfig, Trainer,
 };
-use pyo3::exceptions::PyTypeError;
 use numpy::{IntoPyArray, PyArray1};
+use pyo3::exceptions::PyTypeError;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::{detached, CoreError, TrainError};
+use crate::params::{params_dict, params_from};
 use crate::policy::PyPolicy;
 use crate::product::PyProduct;
-use crate::params::{params_dict, params_from};
 
 /// One Q-learning run on a product (paper Alg. 3); `run` continues it.
 #[pyclass(name = "Trainer", module = "ldgba_rl")]
@@ -57,7 +57,11 @@ fn train_dict<'py>(py: Python<'py>, c: &TrainConfig) -> PyResult<Bound<'py, PyDi
 /// The seed of a run: an integer in [0, 2^64).
 fn seed(value: i128) -> PyResult<u64> {
     u64::try_from(value).map_err(|_| {
-        let bound = if value < 0 { "at least 0" } else { "below 2**64" };
+        let bound = if value < 0 {
+            "at least 0"
+        } else {
+            "below 2**64"
+        };
         TrainError::new_err(format!("seed must be {bound}, got {value}"))
     })
 }

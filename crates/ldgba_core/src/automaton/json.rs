@@ -1,5 +1,6 @@
-//! An exact JSON form of generalized Büchi automata, for files that store action indices
-//! (policies, checkpoints): unlike HOA, it keeps the order of edges and cubes.
+//! An exact JSON form of automata, for files that store action indices (policies,
+//! checkpoints): unlike HOA, it keeps the order of edges and cubes. The acceptance condition
+//! is written unless it is generalized Büchi over all sets (the form older files assume).
 
 use super::model::{AccCond, Automaton, Cube, Edge, Guard, State};
 use serde_json::{json, Value};
@@ -27,10 +28,68 @@ pub fn automaton_to_json(aut: &Automaton) -> Value {
             json!({"edges": edges, "epsilon": s.epsilon})
         })
         .collect();
-    json!({"aps": aut.aps, "initial": aut.initial, "num_sets": aut.num_sets, "states": states})
+    let mut v =
+        json!({"aps": aut.aps, "initial": aut.initial, "num_sets": aut.num_sets, "states": states});
+    if aut.acceptance != AccCond::generalized_buchi(aut.num_sets) {
+        v["acceptance"] = acc_to_json(&aut.acceptance);
+    }
+    v
 }
 
-/// Read [`automaton_to_json`] output back (acceptance: generalized Büchi with `num_sets`).
+/// An acceptance condition as JSON: `true`, `false`, `{"inf": i}`, `{"fin": i}`,
+/// `{"and": [a, b]}`, `{"or": [a, b]}`.
+fn acc_to_json(c: &AccCond) -> Value {
+    match c {
+        AccCond::True => Value::Bool(true),
+        AccCond::False => Value::Bool(false),
+        AccCond::Inf(i) => json!({"inf": i}),
+        AccCond::Fin(i) => json!({"fin": i}),
+        AccCond::And(a, b) => json!({"and": [acc_to_json(a), acc_to_json(b)]}),
+        AccCond::Or(a, b) => json!({"or": [acc_to_json(a), acc_to_json(b)]}),
+    }
+}
+
+/// Read [`acc_to_json`] output; sets must be below `num_sets`.
+fn acc_from_json(v: &Value, num_sets: u32, depth: u32) -> Result<AccCond, String> {
+    if depth > 1000 {
+        return Err("acceptance nested too deeply".into());
+    }
+    let set = |x: &Value| -> Result<u32, String> {
+        x.as_u64()
+            .filter(|&i| i < u64::from(num_sets))
+            .map(|i| i as u32)
+            .ok_or(format!(
+                "acceptance set {x} is not below num_sets {num_sets}"
+            ))
+    };
+    let pair = |x: &Value| -> Result<(Box<AccCond>, Box<AccCond>), String> {
+        match x.as_array().map(Vec::as_slice) {
+            Some([a, b]) => Ok((
+                Box::new(acc_from_json(a, num_sets, depth + 1)?),
+                Box::new(acc_from_json(b, num_sets, depth + 1)?),
+            )),
+            _ => Err("and/or take two operands".into()),
+        }
+    };
+    match v {
+        Value::Bool(true) => Ok(AccCond::True),
+        Value::Bool(false) => Ok(AccCond::False),
+        Value::Object(m) if m.len() == 1 => {
+            let (k, x) = m.iter().next().ok_or("empty acceptance")?;
+            match k.as_str() {
+                "inf" => Ok(AccCond::Inf(set(x)?)),
+                "fin" => Ok(AccCond::Fin(set(x)?)),
+                "and" => pair(x).map(|(a, b)| AccCond::And(a, b)),
+                "or" => pair(x).map(|(a, b)| AccCond::Or(a, b)),
+                _ => Err(format!("unknown acceptance operator '{k}'")),
+            }
+        }
+        _ => Err(format!("malformed acceptance {v}")),
+    }
+}
+
+/// Read [`automaton_to_json`] output back (without `acceptance`: generalized Büchi with
+/// `num_sets`).
 pub fn automaton_from_json(v: &Value) -> Result<Automaton, String> {
     let u = |v: &Value, what: &str| v.as_u64().ok_or(format!("{what} must be an integer"));
     let aps: Vec<String> = v["aps"]
@@ -99,7 +158,13 @@ pub fn automaton_from_json(v: &Value) -> Result<Automaton, String> {
         });
     }
     let mut aut = Automaton::new(aps, num_sets);
-    aut.acceptance = AccCond::generalized_buchi(num_sets);
+    aut.acceptance = match v.get("acceptance") {
+        None | Some(Value::Null) => AccCond::generalized_buchi(num_sets),
+        Some(a) => {
+            aut.acc_name = None;
+            acc_from_json(a, num_sets, 0)?
+        }
+    };
     aut.states = states;
     aut.initial = initial;
     Ok(aut)

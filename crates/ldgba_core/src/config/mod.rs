@@ -82,7 +82,7 @@ macro_rules! params {
                 check(spec, v)?;
                 let bad = |e: serde_json::Error| ConfigError {
                     key: name.to_owned(),
-                    message: e.to_string(),
+                    message: format!("{name}: {e}"),
                 };
                 match name {
                     $( stringify!($name) => self.$name = serde_json::from_value(v.clone()).map_err(bad)?, )*
@@ -98,7 +98,7 @@ params! {
     /// Number of training episodes.
     Train episodes: u64 = 10_000, Range::IntAtLeast(1);
     /// Episode length τ (steps per episode).
-    Train horizon: u32 = 100, Range::IntIn(1, u32::MAX as u64);
+    Train horizon: u32 = 100, Range::IntAtLeast(1);
     /// Seed of the run's random stream.
     Train seed: u64 = 0, Range::IntAtLeast(0);
     /// Exploration schedule ε_k by episode.
@@ -113,6 +113,8 @@ params! {
     Train zero_cost_exploration: f64 = 0.5, Range::Unit;
     /// Also update every other automaton state, frontier and edge after each real move.
     Train counterfactual: bool = false, Range::Bool;
+    /// Initial value of every Q entry (above 0: optimistic, drives exploration to far states).
+    Train q_init: f64 = 0.0, Range::Finite;
     /// Which product is learned on.
     Product mode: ProductMode = ProductMode::Relaxed, Range::OneOf(ProductMode::NAMES);
     /// Reward scheme.
@@ -218,6 +220,7 @@ impl Params {
             zero_cost_exploration: self.zero_cost_exploration,
             seed: self.seed,
             counterfactual: self.counterfactual,
+            q_init: self.q_init,
         }
     }
 
@@ -231,6 +234,7 @@ impl Params {
         self.zero_cost_exploration = c.zero_cost_exploration;
         self.seed = c.seed;
         self.counterfactual = c.counterfactual;
+        self.q_init = c.q_init;
     }
 
     /// The product's reward configuration.

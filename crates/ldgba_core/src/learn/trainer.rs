@@ -35,6 +35,9 @@ pub struct TrainConfig {
     /// the MDP's transition does not depend on them; Toro Icarte et al., JAIR 2022).
     #[serde(default)]
     pub counterfactual: bool,
+    /// Initial value of every Q entry (optimistic when above the values reachable).
+    #[serde(default)]
+    pub q_init: f64,
 }
 
 impl Default for TrainConfig {
@@ -55,6 +58,7 @@ impl TrainConfig {
             zero_cost_exploration: 0.0,
             seed,
             counterfactual: false,
+            q_init: 0.0,
         }
     }
 
@@ -114,22 +118,32 @@ impl Trainer {
             .collect();
         let mut rng = Pcg64Mcg::seed_from_u64(cfg.seed);
         let standard = product.mode == ProductMode::Standard;
-        let zeros = vec![0.0; n];
+        let q = vec![cfg.q_init; n];
         let amax = (0..product.num_states())
             .map(|x| {
                 let (off, len) = product.row(x);
                 if len == 0 {
                     0
                 } else {
-                    argmax(&product, x, &zeros[off..off + len], standard, &mut rng)
+                    argmax(&product, x, &q[off..off + len], standard, &mut rng)
+                }
+            })
+            .collect();
+        // A state without (allowed) actions has value 0 whatever Q starts at.
+        let vmax = (0..product.num_states())
+            .map(|x| {
+                if product.row(x).1 == 0 || (standard && product.is_sink(x)) {
+                    0.0
+                } else {
+                    cfg.q_init
                 }
             })
             .collect();
         Ok(Trainer {
             rng,
-            q: zeros,
+            q,
             visits: vec![0; n],
-            vmax: vec![0.0; product.num_states() as usize],
+            vmax,
             amax,
             alpha,
             product,
