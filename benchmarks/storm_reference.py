@@ -9,7 +9,7 @@ value into the manifest (``pmax``) and, with the model's size and the build/chec
     python3 benchmarks/storm_reference.py            # check, print, change nothing
     python3 benchmarks/storm_reference.py --write    # ... and update manifest + reference.json
     python3 benchmarks/storm_reference.py --only mungojerrie/frozenSmall --write
-    python3 benchmarks/storm_reference.py --export /tmp/storm-exports   # DRN (+ explicit) files
+    python3 benchmarks/storm_reference.py --export OUTDIR   # DRN (+ explicit) files of the models
 
 :func:`export_model` writes a built model as Storm's DRN (``stormpy.io.export_to_drn``) and as
 PRISM explicit files.  stormpy has no explicit-file exporter (only Storm's command line has
