@@ -133,6 +133,8 @@ def write_explicit(built: Any, tra: Path, lab: Path, sta: Path | None = None) ->
     ``.tra``: an MDP has the header ``states choices transitions`` and lines
     ``s c t p [action]``; a DTMC has ``states transitions`` and lines ``s t p``.
     ``.lab``: ``0="init" 1="deadlock" 2="goal" ...`` then ``s: i j ...`` for labelled states.
+    ``.sta``: ``(x,y)`` then ``s:(1,2)``.  Each file starts with the ``# Transitions (MDP)`` /
+    ``# Labels`` / ``# States`` comment line of current PRISM exports.
     """
     m = built.transition_matrix
     mdp = built.is_nondeterministic_model
@@ -153,12 +155,13 @@ def write_explicit(built: Any, tra: Path, lab: Path, sta: Path | None = None) ->
                     lines.append(f"{s} {e.column} {p}")
     header = (f"{built.nr_states} {built.nr_choices} {len(lines)}" if mdp
               else f"{built.nr_states} {len(lines)}")
-    tra.write_text(header + "\n" + "\n".join(lines) + "\n", encoding="utf-8")
+    kind = "MDP" if mdp else "DTMC"
+    tra.write_text(f"# Transitions ({kind})\n{header}\n" + "\n".join(lines) + "\n", encoding="utf-8")
 
     names = sorted(built.labeling.get_labels())
     names = [n for n in ("init", "deadlock") if n in names] + [n for n in names if n not in ("init", "deadlock")]
     index = {n: i for i, n in enumerate(names)}
-    out = [" ".join(f'{i}="{n}"' for n, i in index.items())]
+    out = ["# Labels", " ".join(f'{i}="{n}"' for n, i in index.items())]
     for s in range(built.nr_states):
         ls = sorted(index[n] for n in built.labeling.get_labels_of_state(s))
         if ls:
@@ -167,13 +170,12 @@ def write_explicit(built: Any, tra: Path, lab: Path, sta: Path | None = None) ->
 
     if sta is not None and built.has_state_valuations():
         vals = built.state_valuations
-        rows = [vals.get_string(s) for s in range(built.nr_states)]
-        var_names = re.findall(r"([A-Za-z_][A-Za-z0-9_]*)=", rows[0]) if rows else []
-        text = ["(" + ",".join(var_names) + ")"]
-        for s, r in enumerate(rows):
-            values = re.findall(r"=([^\s,\]]+)", r)
-            values = [{"true": "true", "false": "false"}.get(v, v) for v in values]
-            text.append(f"{s}:(" + ",".join(values) + ")")
+        pairs = [re.findall(r"([A-Za-z_][A-Za-z0-9_]*)=([^\s&\]]+)", vals.to_string(s))
+                 for s in range(built.nr_states)]
+        var_names = [k for k, _ in pairs[0]] if pairs else []
+        text = ["# States", "(" + ",".join(var_names) + ")"]
+        for s, row in enumerate(pairs):
+            text.append(f"{s}:(" + ",".join(v for _, v in row) + ")")
         sta.write_text("\n".join(text) + "\n", encoding="utf-8")
 
 
