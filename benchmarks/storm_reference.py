@@ -10,6 +10,8 @@ value into the manifest (``pmax``) and, with the model's size and the build/chec
     python3 benchmarks/storm_reference.py --write    # ... and update manifest + reference.json
     python3 benchmarks/storm_reference.py --only mungojerrie/frozenSmall --write
     python3 benchmarks/storm_reference.py --export OUTDIR   # DRN (+ explicit) files of the models
+    python3 benchmarks/storm_reference.py --table   # the README's table of pairs
+    python3 benchmarks/storm_reference.py --update-readme   # ... written into README.md
 
 :func:`export_model` writes a built model as Storm's DRN (``stormpy.io.export_to_drn``) and as
 PRISM explicit files.  stormpy has no explicit-file exporter (only Storm's command line has
@@ -251,6 +253,26 @@ def update_manifest(path: Path, results: dict[str, Any]) -> None:
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
+def markdown_table(manifest: dict[str, Any], reference: dict[str, Any] | None = None) -> str:
+    """The README's table of pairs: model, states, formula, Storm's pmax, memory."""
+    reference = reference or {"pairs": {}}
+    models = models_by_id(manifest)
+    rows = ["| pair | states | choices | formula (Spot) | pmax | memoryless best | ours |",
+            "| --- | ---: | ---: | --- | ---: | ---: | :---: |"]
+    for pair in manifest["pair"]:
+        if pair["kind"] == "scenario":
+            rows.append(f"| {pair['id']} | scenario | | `{pair['formula']}` | – | – | |")
+            continue
+        m = models[pair["model"]]
+        ref = reference["pairs"].get(pair["id"], {})
+        md = ref.get("md_max")
+        md_text = "–" if md is None else f"{md:.6g}" + (" (memory needed)" if ref.get("needs_memory") else "")
+        formula = pair["formula"].replace("|", "\\|")
+        rows.append(f"| {pair['id']} | {m['states']} | {m['choices']} | `{formula}` | "
+                    f"{pair['pmax']:.6g} | {md_text} | {'yes' if pair.get('ours') else ''} |")
+    return "\n".join(rows) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--manifest", type=Path, default=MANIFEST)
@@ -258,10 +280,26 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--write", action="store_true", help="update the manifest and reference.json")
     ap.add_argument("--export", type=Path, metavar="DIR",
                     help="export the (selected) models to DRN and explicit files in DIR")
+    ap.add_argument("--table", action="store_true", help="print the README's Markdown table")
+    ap.add_argument("--update-readme", action="store_true",
+                    help="replace the table between the markers of README.md")
     args = ap.parse_args(argv)
     manifest = load_manifest(args.manifest)
     base = args.manifest.resolve().parent
     only = set(args.only) if args.only else None
+    if args.table or args.update_readme:
+        ref_path = base / REFERENCE.name
+        ref = json.loads(ref_path.read_text()) if ref_path.exists() else None
+        table = markdown_table(manifest, ref)
+        if args.table:
+            print(table, end="")
+        if args.update_readme:
+            readme = base / "README.md"
+            text = readme.read_text(encoding="utf-8")
+            begin, end = "<!-- BEGIN table -->\n", "<!-- END table -->"
+            i, j = text.index(begin) + len(begin), text.index(end)
+            readme.write_text(text[:i] + table + text[j:], encoding="utf-8")
+        return 0
     if args.export:
         for model in manifest["model"]:
             if only and model["id"] not in only:

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 import sys
 import tomllib
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -70,6 +71,13 @@ def test_pairs() -> None:
         value = pair["pmax"]
         assert isinstance(value, float) and not math.isnan(value), pair["id"]
         assert -1e-9 <= value <= 1 + 1e-9, pair["id"]
+
+
+def test_storm_agrees_with_the_values_the_sources_state() -> None:
+    stated = [p for p in PRISM_PAIRS if "source_result" in p]
+    assert len(stated) >= 20
+    for pair in stated:
+        assert abs(float(Fraction(pair["source_result"])) - pair["pmax"]) <= TOLERANCE, pair["id"]
 
 
 def test_spread_of_values() -> None:
