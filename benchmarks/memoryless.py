@@ -81,6 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--limit", type=int, default=50_000, help="most policies to enumerate")
     ap.add_argument("--write", action="store_true", help="add the results to reference.json")
+    ap.add_argument("--only", nargs="*", help="model ids")
     args = ap.parse_args(argv)
     manifest = R.load_manifest()
     pairs_of: dict[str, list[dict[str, Any]]] = {}
@@ -90,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     results: dict[str, Any] = {}
     for model in manifest["model"]:
         pairs = pairs_of.get(model["id"], [])
-        if not pairs:
+        if not pairs or (args.only and model["id"] not in args.only):
             continue
         got = best_memoryless(model, [p["formula"] for p in pairs], args.limit)
         for i, pair in enumerate(pairs):

@@ -267,6 +267,8 @@ def markdown_table(manifest: dict[str, Any], reference: dict[str, Any] | None = 
         ref = reference["pairs"].get(pair["id"], {})
         md = ref.get("md_max")
         md_text = "–" if md is None else f"{md:.6g}" + (" (memory needed)" if ref.get("needs_memory") else "")
+        if reference.get("models", {}).get(pair["model"], {}).get("type") == "dtmc":
+            md_text = "DTMC"
         formula = pair["formula"].replace("|", "\\|")
         rows.append(f"| {pair['id']} | {m['states']} | {m['choices']} | `{formula}` | "
                     f"{pair['pmax']:.6g} | {md_text} | {'yes' if pair.get('ours') else ''} |")

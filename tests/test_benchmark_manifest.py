@@ -5,6 +5,7 @@ with the same value."""
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 import tomllib
@@ -85,6 +86,14 @@ def test_spread_of_values() -> None:
     assert any(v > 1 - 1e-9 for v in values)
     assert any(v < 1e-9 for v in values)
     assert any(1e-9 < v < 1 - 1e-9 for v in values)
+
+
+def test_some_optima_need_memory() -> None:
+    reference = json.loads((BENCH / "reference.json").read_text(encoding="utf-8"))
+    needs = [k for k, v in reference["pairs"].items() if v.get("needs_memory")]
+    assert len(needs) >= 5
+    for pid in needs:
+        assert reference["pairs"][pid]["md_max"] < reference["pairs"][pid]["pmax"] - TOLERANCE
 
 
 def test_formula_translation() -> None:
