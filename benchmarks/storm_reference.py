@@ -317,7 +317,10 @@ def main(argv: list[str] | None = None) -> int:
         import stormpy
 
         old["models"].update(results["models"])
-        old["pairs"].update(results["pairs"])
+        for pid, entry in results["pairs"].items():  # keep memoryless.py's fields
+            kept = {k: v for k, v in old["pairs"].get(pid, {}).items()
+                    if k in ("md_max", "md_policies", "needs_memory")}
+            old["pairs"][pid] = {**entry, **kept}
         old["storm"] = {"stormpy": stormpy.__version__, "mode": "sound",
                         "precision": PRECISION, "relative": False}
         ref_path.write_text(json.dumps(old, indent=1, sort_keys=True) + "\n", encoding="utf-8")
