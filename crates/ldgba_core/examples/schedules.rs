@@ -63,7 +63,7 @@ fn main() {
                 random_start,
                 zero_cost_exploration: zero,
                 seed,
-                counterfactual: false,
+                ..TrainConfig::default()
             }
         };
         let mut t = Trainer::new(p.clone(), cfg).expect("config");

@@ -359,6 +359,7 @@ fn explicit_from(rows: &[Vec<(u64, Vec<u32>)>]) -> ExplicitModel {
         target: vec![],
         prob: vec![],
         all_sets: 0b11,
+        accept: vec![(0, 0b11)],
     };
     for row in rows {
         for (u, (marks, succ)) in row.iter().enumerate() {

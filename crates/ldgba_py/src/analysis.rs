@@ -223,14 +223,8 @@ fn check_tolerance(tolerance: f64) -> PyResult<()> {
 /// The policy's product must be `product` itself or one built from the same inputs.
 fn same_product(product: &PyProduct, policy: &Policy) -> PyResult<()> {
     let (a, b) = (product.core(), &policy.product);
-    let same = Arc::ptr_eq(a, b)
-        || (a.mode == b.mode
-            && a.reward == b.reward
-            && a.num_states() == b.num_states()
-            && a.mdp == b.mdp
-            && a.automaton == b.automaton
-            && a.hard == b.hard);
-    if same {
+    // One identity for every product check (product/serial.rs).
+    if Arc::ptr_eq(a, b) || a.same_as(b) {
         Ok(())
     } else {
         Err(PyValueError::new_err(

@@ -133,11 +133,13 @@ impl PyProduct {
     /// Every product parameter (the keywords that rebuild this product).
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let mut p = Params::default();
-        p.mode = self.inner.mode;
+        let mut p = Params {
+            mode: self.inner.mode,
+            max_pairs: self.inner.max_pairs,
+            hard_penalty: self.inner.hard.as_ref().map(|h| h.1),
+            ..Params::default()
+        };
         p.set_reward_config(&self.inner.reward);
-        p.max_pairs = self.inner.max_pairs;
-        p.hard_penalty = self.inner.hard.as_ref().map(|h| h.1);
         params_dict(py, &p, Some(Group::Product))
     }
 
