@@ -517,7 +517,8 @@ fn errors_point_at_the_offending_token() {
         (format!("{h}name: \"x\"\nname: \"y\"\n--BODY--\n--END--"), "name: \"y", "duplicate"),
         (format!("{h}--BODY--\nState: 0 /* open\n--END--"), "/* open", "unterminated comment"),
         (format!("{h}--BODY--\n --ABORT--\n"), "--ABORT", "aborted"),
-        ("HOA: v1\nAcceptance: 2 Inf(!0)\n--BODY--\n--END--".into(), "!0", "not supported"),
+        // Complemented sets take a fresh set each (`Inf(!0)` itself is read since v1.1 support).
+        ("HOA: v1\nAcceptance: 64 Inf(!0)\n--BODY--\n--END--".into(), "0)", "complemented"),
         ("HOA: v1\nAcceptance: 2 Fin(2)\n--BODY--\n--END--".into(), "2)", "acceptance set 2"),
         ("HOA: v1\nAcceptance: 1 Foo(0)\n--BODY--\n--END--".into(), "Foo", "unknown acceptance"),
         ("HOA: v1\nAcceptance: 65 t\n--BODY--\n--END--".into(), "65", "more than 64"),

@@ -1,5 +1,6 @@
 //! The body of a HOA automaton: `State:` blocks with explicit, implicit or state labels,
-//! state- or transition-based marks, and ε-jumps through the `epsilon` AP.
+//! state- or transition-based marks, complemented sets, and ε-jumps through the ε AP
+//! (`ldgba-epsilon:` or the AP named `epsilon`).
 //!
 //! Handles user input, so nothing here may panic on it: the lints below are denied, tests
 //! excepted.
@@ -10,7 +11,6 @@ use std::collections::HashMap;
 use super::hoa_label::{self as label, Lowered};
 use super::hoa_lex::{Pos, Tok, Token};
 use super::hoa_read::{found, HoaError, Parser};
-use super::hoa_write::EPSILON_AP;
 use super::model::{AccCond, Automaton, Edge, State};
 
 /// Most states left without a `State:` block (kept as dead ends, as some tools omit sinks);
@@ -22,7 +22,10 @@ struct BodyCtx {
     /// APs in the file, `epsilon` included.
     file_aps: u32,
     eps: Option<u32>,
-    num_sets: u32,
+    /// Sets declared by `Acceptance:` (marks in the file are below this).
+    file_sets: u32,
+    /// Complemented sets `(i, c)`: `c` marks every letter edge outside `i`.
+    complements: Vec<(u32, u32)>,
     declared: Option<u32>,
 }
 
@@ -45,16 +48,16 @@ impl Parser<'_> {
     }
 
     /// The body after `--BODY--`, and the finished automaton.
-    pub(super) fn body(mut self) -> Result<Automaton, HoaError> {
+    pub(super) fn body(&mut self) -> Result<Automaton, HoaError> {
         let file_aps = self.h.aps.clone().unwrap_or_default();
         let (num_sets, acceptance) = self.h.acceptance.take().unwrap_or((0, AccCond::True));
+        let eps = self.epsilon_ap()?;
+        let complements = std::mem::take(&mut self.h.complements);
         let ctx = BodyCtx {
             file_aps: file_aps.len() as u32,
-            eps: file_aps
-                .iter()
-                .position(|a| a == EPSILON_AP)
-                .map(|i| i as u32),
-            num_sets,
+            eps,
+            file_sets: num_sets.saturating_sub(complements.len() as u32),
+            complements,
             declared: self.h.states,
         };
         let mut defs: HashMap<u32, State> = HashMap::new();
@@ -81,7 +84,12 @@ impl Parser<'_> {
             .map(|q| defs.remove(&q).unwrap_or_default())
             .collect();
         Ok(Automaton {
-            aps: file_aps.into_iter().filter(|a| a != EPSILON_AP).collect(),
+            aps: file_aps
+                .into_iter()
+                .enumerate()
+                .filter(|&(i, _)| Some(i as u32) != ctx.eps)
+                .map(|(_, a)| a)
+                .collect(),
             states,
             initial: self.h.starts.iter().map(|p| p.0).collect(),
             num_sets,
@@ -133,7 +141,7 @@ impl Parser<'_> {
             }
         }
         let state_marks = if *self.peek()? == Tok::LBrace {
-            self.acc_sig(ctx.num_sets)?
+            self.acc_sig(ctx.file_sets)?
         } else {
             0
         };
@@ -185,7 +193,7 @@ impl Parser<'_> {
                 ));
             }
             let marks = if *self.peek()? == Tok::LBrace {
-                self.acc_sig(ctx.num_sets)?
+                self.acc_sig(ctx.file_sets)?
             } else {
                 0
             };
@@ -204,7 +212,13 @@ impl Parser<'_> {
                 Lowered::Letters(guard) => st.edges.push(Edge {
                     target,
                     guard,
-                    marks,
+                    marks: ctx.complements.iter().fold(marks, |m, &(i, c)| {
+                        if m >> i & 1 == 0 {
+                            m | 1u64 << (c & 63)
+                        } else {
+                            m
+                        }
+                    }),
                 }),
             }
         }

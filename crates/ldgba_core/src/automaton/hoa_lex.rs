@@ -107,14 +107,36 @@ fn is_ident_rest(b: u8) -> bool {
     b.is_ascii_alphanumeric() || b == b'_' || b == b'-'
 }
 
+/// Identifiers and header names may also hold dots: HOA v1.1 writes the version `v1.1` and
+/// tool-specific items such as `spot.highlight.states:`.
+fn is_name_rest(b: u8) -> bool {
+    is_ident_rest(b) || b == b'.'
+}
+
 impl<'a> Lexer<'a> {
     pub(crate) fn new(text: &'a str) -> Lexer<'a> {
+        Lexer::at(text, 0, Pos { line: 1, column: 1 })
+    }
+
+    /// A lexer starting at byte `offset` of `text`, which lies at `pos`.
+    pub(crate) fn at(text: &'a str, offset: usize, pos: Pos) -> Lexer<'a> {
         Lexer {
             text,
-            i: 0,
-            pos: Pos { line: 1, column: 1 },
+            i: offset,
+            pos,
             done: false,
         }
+    }
+
+    /// Byte offset and position of the next token (blanks and comments skipped).
+    pub(crate) fn next_start(&mut self) -> Result<(usize, Pos), HoaError> {
+        self.skip_blanks()?;
+        Ok((self.i, self.pos))
+    }
+
+    /// Go on after an `--END--`: the next automaton of a stream.
+    pub(crate) fn resume(&mut self) {
+        self.done = false;
     }
 
     fn peek_byte(&self, ahead: usize) -> Option<u8> {
@@ -284,7 +306,7 @@ impl<'a> Lexer<'a> {
         } else if b == b'-' {
             self.marker(pos)?
         } else if is_ident_start(b) {
-            let name = self.take_while(is_ident_rest);
+            let name = self.take_while(is_name_rest);
             if self.peek_byte(0) == Some(b':') {
                 self.bump();
                 Tok::HeaderName(name.to_string())

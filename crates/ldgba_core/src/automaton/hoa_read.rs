@@ -1,7 +1,9 @@
-//! HOA v1 reader (spec: adl/hoaf): the parser, the header (items in any order, aliases, any
-//! Fin/Inf acceptance) and label expressions; `hoa_body` reads the `State:` blocks.
-//! Alternation and complemented sets (`Inf(!x)`) are rejected with an error, and nothing in
-//! the reader may panic or recurse without bound on any input.
+//! HOA v1 and v1.1 reader (spec: adl/hoaf): the parser, the header (items in any order,
+//! aliases, any Fin/Inf acceptance, complemented sets `Inf(!x)`, negated properties
+//! `!deterministic`, dotted names) and label expressions; `hoa_body` reads the `State:`
+//! blocks. Streams of several automata are read one at a time ([`from_hoa_index`]).
+//! Alternation is rejected with an error, and nothing in the reader may panic or recurse
+//! without bound on any input.
 //!
 //! Handles user input, so nothing here may panic on it: the lints below are denied, tests
 //! excepted.
@@ -12,6 +14,7 @@ use std::collections::{HashMap, HashSet};
 use super::hoa_label::{self as label, Dnf};
 use super::hoa_lex::{Lexer, Pos, Tok, Token};
 use super::hoa_write::EPSILON_AP;
+pub(super) use super::hoa_write::EPSILON_HEADER;
 use super::model::{AccCond, Automaton};
 
 /// A malformed or unsupported HOA input, with its position.
@@ -47,6 +50,12 @@ pub(super) struct Header {
     pub(super) acc_name: Option<String>,
     pub(super) name: Option<String>,
     pub(super) seen: HashSet<String>,
+    /// `ldgba-epsilon:` — `Some(None)` for `none`, `Some(Some(name))` for the ε AP's name.
+    pub(super) epsilon: Option<Option<(String, Pos)>>,
+    /// Complemented sets `(i, c)`: set `c` is added to every letter edge outside set `i`.
+    pub(super) complements: Vec<(u32, u32)>,
+    /// Where `AP:` was read, for the AP count check once the ε AP is known.
+    pub(super) ap_pos: Option<Pos>,
 }
 
 /// Recursive-descent parser with one token of lookahead.
@@ -56,19 +65,81 @@ pub(super) struct Parser<'a> {
     pub(super) h: Header,
 }
 
-/// Read one automaton in HOA v1 format (text after its `--END--` is ignored).
+/// Read the automaton of a HOA v1 or v1.1 text holding exactly one.
 ///
-/// An AP named `epsilon` is taken as the ε convention of [`super::to_hoa`] in
-/// [`super::EpsilonMode::Keep`]: edges whose every cube needs it become ε-jumps, other edges
-/// keep their letters with `epsilon` false, and the AP is removed from `aps`.
+/// A text whose `--END--` is followed by another `HOA:` automaton is an error naming how many
+/// automata it holds: choose one with [`from_hoa_index`]. Other text after `--END--` is
+/// ignored.
+///
+/// ε-jumps: the AP named by a header item `ldgba-epsilon: "NAME"` is the ε marker of
+/// [`super::to_hoa`] in [`super::EpsilonMode::Keep`]; edges whose every cube needs it become
+/// ε-jumps, other edges keep their letters with that AP false, and the AP is removed from
+/// `aps`. `ldgba-epsilon: none` says no AP is ε. Without the item an AP named `epsilon` is
+/// the marker (the convention of Mungojerrie's files).
 pub fn from_hoa(text: &str) -> Result<Automaton, HoaError> {
-    let mut p = Parser {
-        lex: Lexer::new(text),
-        peeked: None,
-        h: Header::default(),
+    let mut p = Parser::new(text, 0, Pos { line: 1, column: 1 });
+    p.header()?;
+    let aut = p.body()?;
+    let rest = automaton_starts(&mut p.lex);
+    if let Some(&(_, pos)) = rest.first() {
+        let n = rest.len() + 1;
+        return Err(pos.error(format!(
+            "the input holds {n} automata; choose one by its 0-based index \
+             (from_hoa_index, index=K, --index K)"
+        )));
+    }
+    Ok(aut)
+}
+
+/// Read the `index`-th automaton (0-based) of a stream of HOA automata.
+pub fn from_hoa_index(text: &str, index: usize) -> Result<Automaton, HoaError> {
+    let mut lex = Lexer::new(text);
+    let starts = automaton_starts(&mut lex);
+    let Some(&(offset, pos)) = starts.get(index) else {
+        let end = lex.next_start().map_or(Pos { line: 1, column: 1 }, |p| p.1);
+        return Err(end.error(format!(
+            "automaton index {index} out of range: the input holds {} automata",
+            starts.len()
+        )));
     };
+    let mut p = Parser::new(text, offset, pos);
     p.header()?;
     p.body()
+}
+
+/// Number of automata in a HOA stream (each from `HOA:` to `--END--`; counting stops at the
+/// first text that is not one).
+pub fn hoa_count(text: &str) -> usize {
+    automaton_starts(&mut Lexer::new(text)).len()
+}
+
+/// Byte offsets and positions of the automata that follow in the lexer's input: each starts
+/// with `HOA:` and ends with `--END--`. Text that is not such an automaton (does not start
+/// with `HOA:`, has a lexical error or no `--END--`) ends the list: it is trailing text, as
+/// HOA readers of a single automaton have always ignored it.
+fn automaton_starts(lex: &mut Lexer<'_>) -> Vec<(usize, Pos)> {
+    let mut out = Vec::new();
+    loop {
+        lex.resume();
+        let Ok(start) = lex.next_start() else {
+            return out;
+        };
+        match lex.next_token() {
+            Ok(Token {
+                tok: Tok::HeaderName(h),
+                ..
+            }) if h == "HOA" => {}
+            _ => return out,
+        }
+        loop {
+            match lex.next_token() {
+                Ok(Token { tok: Tok::End, .. }) => break,
+                Ok(Token { tok: Tok::Eof, .. }) | Err(_) => return out,
+                Ok(_) => {}
+            }
+        }
+        out.push(start);
+    }
 }
 
 /// "expected X, found Y" at the token.
@@ -77,7 +148,15 @@ pub(super) fn found(t: &Token, expected: &str) -> HoaError {
         .error(format!("expected {expected}, found {}", t.tok.describe()))
 }
 
-impl Parser<'_> {
+impl<'a> Parser<'a> {
+    fn new(text: &'a str, offset: usize, pos: Pos) -> Parser<'a> {
+        Parser {
+            lex: Lexer::at(text, offset, pos),
+            peeked: None,
+            h: Header::default(),
+        }
+    }
+
     pub(super) fn bump(&mut self) -> Result<Token, HoaError> {
         match self.peeked.take() {
             Some(t) => Ok(t),
@@ -129,11 +208,11 @@ impl Parser<'_> {
         }
         let v = self.bump()?;
         match &v.tok {
-            Tok::Ident(s) if s == "v1" => {}
+            Tok::Ident(s) if s == "v1" || s == "v1.1" => {}
             Tok::Ident(s) => {
-                return Err(v
-                    .pos
-                    .error(format!("unsupported HOA version '{s}' (v1 is read)")))
+                return Err(v.pos.error(format!(
+                    "unsupported HOA version '{s}' (v1 and v1.1 are read)"
+                )))
             }
             _ => return Err(found(&v, "a format version")),
         }
@@ -152,6 +231,11 @@ impl Parser<'_> {
         // No `AP:` header means no APs; recording that makes labels in the body check their
         // AP indices against it (they were only queued for a check at the end of the header).
         let n_aps = self.h.aps.get_or_insert_with(Vec::new).len();
+        let ordinary = n_aps - usize::from(self.epsilon_ap()?.is_some());
+        if ordinary > MAX_APS {
+            let pos = self.h.ap_pos.unwrap_or(body);
+            return Err(pos.error(format!("more than {MAX_APS} APs are not supported")));
+        }
         if let Some(&(i, pos)) = self.h.pending_aps.iter().find(|p| p.0 as usize >= n_aps) {
             return Err(pos.error(format!("AP index {i} out of range ({n_aps} APs declared)")));
         }
@@ -164,7 +248,7 @@ impl Parser<'_> {
     }
 
     fn header_item(&mut self, name: &str, pos: Pos) -> Result<(), HoaError> {
-        const ONCE: [&str; 7] = [
+        const ONCE: [&str; 8] = [
             "HOA",
             "States",
             "AP",
@@ -172,6 +256,7 @@ impl Parser<'_> {
             "acc-name",
             "name",
             "tool",
+            EPSILON_HEADER,
         ];
         if ONCE.contains(&name) && !self.h.seen.insert(name.to_string()) {
             return Err(pos.error(format!("duplicate '{name}:' header")));
@@ -208,7 +293,8 @@ impl Parser<'_> {
                     return Err(kpos.error(format!("more than {MAX_SETS} acceptance sets")));
                 }
                 let c = self.acc_or(k, 0, &mut 0)?;
-                self.h.acceptance = Some((k, c));
+                let total = k + self.h.complements.len() as u32;
+                self.h.acceptance = Some((total, c));
             }
             "acc-name" => {
                 let t = self.bump()?;
@@ -227,6 +313,14 @@ impl Parser<'_> {
                 self.h.acc_name = Some(words.join(" "));
             }
             "name" => self.h.name = Some(self.expect_string("a name string")?),
+            EPSILON_HEADER => {
+                let t = self.bump()?;
+                self.h.epsilon = Some(match t.tok {
+                    Tok::Str(s) => Some((s, t.pos)),
+                    Tok::Ident(ref s) if s == "none" => None,
+                    _ => return Err(found(&t, "an AP name string or 'none'")),
+                });
+            }
             "tool" => {
                 self.expect_string("a tool name string")?;
                 if let Tok::Str(_) = self.peek()? {
@@ -234,9 +328,12 @@ impl Parser<'_> {
                 }
             }
             // properties:, controllable-AP: and unknown items: HOA says properties are
-            // redundant; unknown items cannot be acted upon anyway.
+            // redundant; unknown items cannot be acted upon anyway. v1.1 negates properties
+            // with `!` (`!deterministic`).
             _ => {
-                while let Tok::Bool(_) | Tok::Int(_) | Tok::Str(_) | Tok::Ident(_) = self.peek()? {
+                while let Tok::Bool(_) | Tok::Int(_) | Tok::Str(_) | Tok::Ident(_) | Tok::Not =
+                    self.peek()?
+                {
                     self.bump()?;
                 }
             }
@@ -266,12 +363,30 @@ impl Parser<'_> {
             let msg = format!("'AP:' declares {n} APs but lists {} names", names.len());
             return Err(t.pos.error(msg));
         }
-        let ordinary = names.len() - usize::from(names.iter().any(|s| s == EPSILON_AP));
-        if ordinary > MAX_APS {
+        // Without any ε AP the count is already too large; with one it is checked once the
+        // header is complete.
+        if names.len() > MAX_APS + 1 {
             return Err(npos.error(format!("more than {MAX_APS} APs are not supported")));
         }
         self.h.aps = Some(names);
+        self.h.ap_pos = Some(npos);
         Ok(())
+    }
+
+    /// Index of the AP that marks ε-edges, once `AP:` is known: the one `ldgba-epsilon:`
+    /// names, else (no such item) the one named `epsilon`.
+    pub(super) fn epsilon_ap(&self) -> Result<Option<u32>, HoaError> {
+        let aps = self.h.aps.as_deref().unwrap_or_default();
+        let index = |name: &str| aps.iter().position(|a| a == name).map(|i| i as u32);
+        match &self.h.epsilon {
+            None => Ok(index(EPSILON_AP)),
+            Some(None) => Ok(None),
+            Some(Some((name, pos))) => index(name).map(Some).ok_or_else(|| {
+                pos.error(format!(
+                    "'{EPSILON_HEADER}:' names \"{name}\", which is not an AP"
+                ))
+            }),
+        }
     }
 
     fn nest(depth: usize, pos: Pos) -> Result<usize, HoaError> {
@@ -345,6 +460,23 @@ impl Parser<'_> {
         }
     }
 
+    /// The set standing for the complement of set `i`: a fresh set after the `sets` declared
+    /// ones, which the body adds to every letter edge outside set `i`. `Inf(!i)` then reads
+    /// `Inf(c)` and `Fin(!i)` reads `Fin(c)`, exactly (HOA takes complements with respect to
+    /// all transitions, the state marks moved onto the edges).
+    fn complement_set(&mut self, i: u32, sets: u32, pos: Pos) -> Result<u32, HoaError> {
+        if let Some(&(_, c)) = self.h.complements.iter().find(|p| p.0 == i) {
+            return Ok(c);
+        }
+        let c = sets + self.h.complements.len() as u32;
+        if c >= MAX_SETS {
+            let msg = format!("more than {MAX_SETS} acceptance sets with the complemented ones");
+            return Err(pos.error(msg));
+        }
+        self.h.complements.push((i, c));
+        Ok(c)
+    }
+
     fn acc_or(&mut self, sets: u32, depth: usize, atoms: &mut usize) -> Result<AccCond, HoaError> {
         let mut acc = self.acc_and(sets, depth, atoms)?;
         while *self.peek()? == Tok::Or {
@@ -387,15 +519,17 @@ impl Parser<'_> {
             }
             Tok::Ident(ref f) if f == "Inf" || f == "Fin" => {
                 self.expect(Tok::LParen)?;
-                if *self.peek()? == Tok::Not {
-                    let n = self.bump()?;
-                    let msg = format!("{f}(!x) (complemented acceptance set) is not supported");
-                    return Err(n.pos.error(msg));
+                let negated = *self.peek()? == Tok::Not;
+                if negated {
+                    self.bump()?;
                 }
-                let (i, ipos) = self.expect_int("an acceptance set number")?;
+                let (mut i, ipos) = self.expect_int("an acceptance set number")?;
                 if i >= sets {
                     let msg = format!("acceptance set {i} out of range ({sets} sets declared)");
                     return Err(ipos.error(msg));
+                }
+                if negated {
+                    i = self.complement_set(i, sets, ipos)?;
                 }
                 self.expect(Tok::RParen)?;
                 Ok(if f == "Inf" {

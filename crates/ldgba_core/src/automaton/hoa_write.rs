@@ -14,6 +14,10 @@ use super::model::{AccCond, Automaton, Cube, Edge, Guard};
 /// Name of the reserved AP marking ε-edges (also recognized by the reader).
 pub(crate) const EPSILON_AP: &str = "epsilon";
 
+/// Header item naming the AP that marks ε-edges (`"NAME"`), or saying none does (`none`).
+/// Lowercase, so other tools may ignore it: they then see the marker as an ordinary AP.
+pub(crate) const EPSILON_HEADER: &str = "ldgba-epsilon";
+
 /// How ε-jumps are written.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum EpsilonMode {
@@ -28,8 +32,14 @@ pub enum EpsilonMode {
 /// With [`EpsilonMode::Keep`] an extra last AP `epsilon` is declared, each jump `q → p` is the
 /// edge `[k] p` and every letter edge gets `!k` (k the index of that AP). If the automaton
 /// already has an AP named `epsilon`, the reserved AP is named `epsilon_` (more underscores if
-/// needed); the reader only recognizes `epsilon`, so such an automaton does not read back
-/// with its jumps, and neither does one with a genuine `epsilon` AP written in Fold mode.
+/// needed). The header item `ldgba-epsilon: "NAME"` names the reserved AP, so the reader
+/// turns exactly those edges back into jumps; in Fold mode an automaton with an AP named
+/// `epsilon` gets `ldgba-epsilon: none`, so that AP reads back as an ordinary AP. Both modes
+/// therefore read back into the same language whatever the APs are called.
+///
+/// The header names the tool (`tool: "ldgba-rl" "VERSION"`), the automaton (`name:`, when
+/// it has one) and, for a limit-deterministic automaton that is not deterministic, the
+/// property `semi-deterministic`.
 ///
 /// Marks outside `0..num_sets` are dropped, since HOA cannot express them.
 pub fn to_hoa(aut: &Automaton, eps: EpsilonMode) -> String {
@@ -54,6 +64,7 @@ fn write_hoa(out: &mut String, aut: &Automaton, eps: EpsilonMode) -> fmt::Result
     let jumps_written = eps == EpsilonMode::Keep && aut.num_epsilon_edges() > 0;
 
     writeln!(out, "HOA: v1")?;
+    writeln!(out, "tool: \"ldgba-rl\" \"{}\"", env!("CARGO_PKG_VERSION"))?;
     if let Some(name) = &aut.name {
         writeln!(out, "name: {}", quote(name))?;
     }
@@ -66,6 +77,11 @@ fn write_hoa(out: &mut String, aut: &Automaton, eps: EpsilonMode) -> fmt::Result
         write!(out, " {}", quote(ap))?;
     }
     writeln!(out)?;
+    if let Some(ap) = &eps_ap {
+        writeln!(out, "{EPSILON_HEADER}: {}", quote(ap))?;
+    } else if aut.aps.iter().any(|a| a == EPSILON_AP) {
+        writeln!(out, "{EPSILON_HEADER}: none")?;
+    }
     if let Some(name) = acc_name(aut) {
         writeln!(out, "acc-name: {name}")?;
     }
@@ -78,6 +94,10 @@ fn write_hoa(out: &mut String, aut: &Automaton, eps: EpsilonMode) -> fmt::Result
     write!(out, "properties: trans-labels explicit-labels trans-acc")?;
     if starts.len() <= 1 && !jumps_written && edges.iter().all(|es| disjoint(es)) {
         write!(out, " deterministic")?;
+    } else if starts.len() <= 1 && super::is_limit_deterministic(aut) {
+        // Folding or keeping the jumps leaves the deterministic part and every accepting
+        // cycle untouched, so the written automaton is semi-deterministic in HOA's sense.
+        write!(out, " semi-deterministic")?;
     }
     writeln!(out)?;
     writeln!(out, "--BODY--")?;
@@ -352,11 +372,13 @@ mod tests {
     #[test]
     fn keep_mode_text() {
         let text = to_hoa(&sample(), EpsilonMode::Keep);
-        let want = "HOA: v1\nname: \"GFa & GFb\"\nStates: 2\nStart: 0\n\
-            AP: 3 \"a\" \"b \\\"q\\\"\" \"epsilon\"\nacc-name: generalized-Buchi 2\n\
-            Acceptance: 2 Inf(0)&Inf(1)\nproperties: trans-labels explicit-labels trans-acc\n\
+        let want = "HOA: v1\ntool: \"ldgba-rl\" \"VERSION\"\nname: \"GFa & GFb\"\nStates: 2\n\
+            Start: 0\nAP: 3 \"a\" \"b \\\"q\\\"\" \"epsilon\"\nldgba-epsilon: \"epsilon\"\n\
+            acc-name: generalized-Buchi 2\nAcceptance: 2 Inf(0)&Inf(1)\n\
+            properties: trans-labels explicit-labels trans-acc semi-deterministic\n\
             --BODY--\nState: 0 \"init\"\n[!2] 0\n[2] 1\nState: 1\n[0&!2] 1 {0}\n\
-            [!0&1&!2 | !0&!1&!2] 1 {1}\n--END--\n";
+            [!0&1&!2 | !0&!1&!2] 1 {1}\n--END--\n"
+            .replace("VERSION", env!("CARGO_PKG_VERSION"));
         assert_eq!(text, want);
     }
 
@@ -367,7 +389,7 @@ mod tests {
         assert!(
             text.contains("State: 0 \"init\"\n[t] 0\n[0] 1 {0}\n[!0&1 | !0&!1] 1 {1}\nState: 1\n")
         );
-        assert!(!text.contains("deterministic"));
+        assert!(!text.contains(" deterministic"));
     }
 
     #[test]
