@@ -1,6 +1,8 @@
-//! Automata over 2^AP: model, lasso acceptance, structural checks, HOA and DOT formats.
+//! Automata over 2^AP: model, lasso acceptance, structural checks, conversion to an LDGBA,
+//! HOA and DOT formats.
 
 mod accepts;
+pub mod convert;
 mod dot;
 mod hoa_body;
 mod hoa_label;
@@ -12,6 +14,7 @@ mod model;
 mod structure;
 
 pub use accepts::accepts_lasso;
+pub use convert::{for_product, is_product_ready, ConvertError};
 pub use dot::{guard_to_string, to_dot};
 pub use hoa_read::{from_hoa, from_hoa_index, hoa_count, HoaError};
 pub use hoa_write::{to_hoa, EpsilonMode};

@@ -1,0 +1,215 @@
+//! Conversion of any ω-automaton (any Emerson–Lei acceptance, nondeterministic, ε-jumps,
+//! several start states) into an equivalent limit-deterministic generalized Büchi automaton
+//! with one start state, the form the products need.
+//!
+//! * Already limit-deterministic generalized Büchi ([`is_limit_deterministic`]): kept, its
+//!   sets renumbered to `0..k` if some are unused, several start states merged into a fresh
+//!   one.
+//! * Otherwise ε-jumps are folded, start states merged, the acceptance put in DNF, and the
+//!   accepting part D computed (components an accepting run can end in, closed under
+//!   successors). D deterministic (deterministic and limit-deterministic inputs of any
+//!   acceptance): the copy construction of [`copy`]. D nondeterministic: the breakpoint
+//!   construction of [`breakpoint`].
+//! * The result is trimmed ([`trim`]): unreachable states and states without an accepting
+//!   future are dropped.
+//!
+//! Work is bounded: more than `max_states` states, more than
+//! [`crate::translate::work_budget`]`(max_states)` subset steps, a DNF of more than
+//! [`prepare::MAX_DISJUNCTS`] disjuncts or subset states whose edges mention more than
+//! [`breakpoint::MAX_SUPPORT`] APs end in an error.
+
+mod breakpoint;
+mod copy;
+mod prepare;
+mod trim;
+
+use std::borrow::Cow;
+
+use super::model::{AccCond, Automaton, Edge, State};
+use super::structure::is_limit_deterministic;
+
+pub use breakpoint::MAX_SUPPORT;
+pub use prepare::MAX_DISJUNCTS;
+
+/// Why an automaton could not be converted.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ConvertError {
+    /// The conversion needed more states (or work) than allowed.
+    #[error("state limit of {limit} exceeded while converting the automaton to an LDGBA")]
+    StateLimit {
+        /// The configured cap.
+        limit: usize,
+    },
+    /// The acceptance condition's disjunctive normal form is too large.
+    #[error("the acceptance condition has more than {limit} disjuncts in disjunctive normal form")]
+    AcceptanceTooLarge {
+        /// Most disjuncts supported.
+        limit: usize,
+    },
+    /// A subset state's edges mention too many APs for the breakpoint construction.
+    #[error(
+        "the breakpoint construction enumerates letters of at most {limit} APs per state, \
+         got {count}"
+    )]
+    TooManyLetters {
+        /// APs mentioned.
+        count: u32,
+        /// The supported maximum.
+        limit: u32,
+    },
+    /// State or set numbers out of range.
+    #[error("malformed automaton: {0}")]
+    Malformed(String),
+}
+
+/// A deliberate fault in the constructions, for mutation testing only.
+#[doc(hidden)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mutation {
+    /// The correct constructions.
+    None,
+    /// Copy construction: keep the edges that carry a Fin set of the disjunct.
+    KeepFinEdges,
+    /// Copy construction: do not mark the edges of a copy with its unused sets.
+    SkipPadding,
+    /// Breakpoint construction: a breakpoint as soon as `Q'` is non-empty.
+    EarlyBreakpoint,
+    /// Breakpoint construction: `Q'` is not reset after a breakpoint.
+    NoReset,
+}
+
+impl Automaton {
+    /// An equivalent limit-deterministic generalized Büchi automaton with one start state
+    /// (see [`self`](crate::automaton::convert) for the constructions).
+    pub fn to_ldgba(&self, max_states: usize) -> Result<Automaton, ConvertError> {
+        convert(self, max_states, Mutation::None)
+    }
+}
+
+/// Whether the automaton is what the products take as is: limit-deterministic, generalized
+/// Büchi over exactly the sets `0..num_sets`, one start state.
+pub fn is_product_ready(aut: &Automaton) -> bool {
+    aut.initial.len() == 1
+        && aut.acceptance.as_generalized_buchi() == Some((0..aut.num_sets).collect())
+        && is_limit_deterministic(aut)
+}
+
+/// The automaton a product should be built on: the input itself when
+/// [`is_product_ready`], else its [`Automaton::to_ldgba`] conversion.
+pub fn for_product(aut: &Automaton, max_states: usize) -> Result<Cow<'_, Automaton>, ConvertError> {
+    if is_product_ready(aut) {
+        Ok(Cow::Borrowed(aut))
+    } else {
+        aut.to_ldgba(max_states).map(Cow::Owned)
+    }
+}
+
+/// [`Automaton::to_ldgba`] with a possible fault injected (mutation tests).
+#[doc(hidden)]
+pub fn convert(
+    aut: &Automaton,
+    max_states: usize,
+    mutation: Mutation,
+) -> Result<Automaton, ConvertError> {
+    validate(aut)?;
+    if let Some(kept) = keep_ldgba(aut) {
+        return Ok(kept);
+    }
+    let e = prepare::epsilon_free_single_start(aut);
+    let dnf = prepare::small_dnf(&e.acceptance)?;
+    let n = e.states.len();
+    let in_acc = prepare::accepting_part(&e, &dnf);
+    let det = (0..n).all(|q| !in_acc[q] || prepare::deterministic_state(&e.states[q]));
+    let built = if dnf.is_empty() {
+        empty(&e)
+    } else if det {
+        let size = n + dnf.len() * in_acc.iter().filter(|&&b| b).count();
+        if size > max_states {
+            return Err(ConvertError::StateLimit { limit: max_states });
+        }
+        copy::build(&e, &dnf, &in_acc, mutation)
+    } else {
+        breakpoint::build(&e, &dnf, &in_acc, max_states, mutation)?
+    };
+    let mut out = trim::trim(&built);
+    out.acc_name = Some(match out.num_sets {
+        1 => "Buchi".to_string(),
+        k => format!("generalized-Buchi {k}"),
+    });
+    Ok(out)
+}
+
+/// Indices in range: states, start states, marks (marks above `num_sets` are ignored by
+/// every consumer, so only the first two matter).
+fn validate(aut: &Automaton) -> Result<(), ConvertError> {
+    let n = aut.states.len() as u32;
+    if let Some(q) = aut.initial.iter().find(|&&q| q >= n) {
+        return Err(ConvertError::Malformed(format!("start state {q} of {n}")));
+    }
+    for (q, s) in aut.states.iter().enumerate() {
+        let bad = s
+            .edges
+            .iter()
+            .map(|e| e.target)
+            .chain(s.epsilon.iter().copied());
+        if let Some(t) = bad.into_iter().find(|&t| t >= n) {
+            return Err(ConvertError::Malformed(format!(
+                "state {q} has an edge to {t} of {n}"
+            )));
+        }
+    }
+    if aut.num_sets > 64 {
+        return Err(ConvertError::Malformed(format!("{} sets", aut.num_sets)));
+    }
+    Ok(())
+}
+
+/// The input when already limit-deterministic generalized Büchi, made product-ready: its
+/// sets renumbered in order of use, several start states merged into a fresh one (whose
+/// edges are those of the start states without marks and whose jumps are theirs: a fresh
+/// state has no incoming edge, so it stays outside the deterministic part).
+fn keep_ldgba(aut: &Automaton) -> Option<Automaton> {
+    let sets = aut.acceptance.as_generalized_buchi()?;
+    if !is_limit_deterministic(aut) || (sets.is_empty() && aut.initial.len() != 1) {
+        return None;
+    }
+    let mut out = aut.clone();
+    if sets != (0..aut.num_sets).collect::<Vec<_>>() {
+        for st in &mut out.states {
+            for e in &mut st.edges {
+                e.marks = sets
+                    .iter()
+                    .enumerate()
+                    .fold(0, |m, (j, &s)| m | (e.marks >> s & 1) << j);
+            }
+        }
+        out.num_sets = sets.len() as u32;
+        out.acceptance = AccCond::generalized_buchi(out.num_sets);
+    }
+    if out.initial.len() != 1 {
+        let mut start = State::default();
+        for &q in &aut.initial {
+            let s = &out.states[q as usize];
+            start.edges.extend(s.edges.iter().map(|e| Edge {
+                marks: 0,
+                ..e.clone()
+            }));
+            start.epsilon.extend(s.epsilon.iter().copied());
+        }
+        start.epsilon.sort_unstable();
+        start.epsilon.dedup();
+        out.initial = vec![out.states.len() as u32];
+        out.states.push(start);
+        return Some(trim::trim(&out));
+    }
+    Some(out)
+}
+
+/// The empty language: one start state without edges, one set.
+fn empty(aut: &Automaton) -> Automaton {
+    let mut out = Automaton::new(aut.aps.clone(), 1);
+    out.name = aut.name.clone();
+    out.states.push(State::default());
+    out.initial = vec![0];
+    out
+}
