@@ -131,8 +131,15 @@ class Automaton:
     ) -> Automaton:
         """Translate an LTL formula into an LDGBA."""
     @staticmethod
-    def from_hoa(text: str) -> Automaton:
-        """Read one automaton in HOA v1 format; raises ``HoaError``."""
+    def from_hoa(text: str, index: int | None = None) -> Automaton:
+        """Read an automaton in HOA v1/v1.1 format; ``index`` picks one of several."""
+    @staticmethod
+    def hoa_count(text: str) -> int:
+        """Number of automata in a HOA text."""
+    def to_ldgba(self, max_states: int = 100000) -> Automaton:
+        """An equivalent LDGBA with one start state, from any acceptance condition."""
+    def is_product_ready(self) -> bool:
+        """Whether products take the automaton as is (else they need ``to_ldgba()``)."""
     @property
     def aps(self) -> list[str]:
         """AP names; AP i is bit i of a letter."""

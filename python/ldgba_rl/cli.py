@@ -64,6 +64,18 @@ def _add_translate(sub: argparse._SubParsersAction[_Parser]) -> None:
         help="read formulas from FILE ('-' for stdin), one per line; "
         "blank lines and lines starting with # are skipped",
     )
+    p.add_argument(
+        "--hoa",
+        metavar="FILE",
+        help="instead of a formula, read an automaton of any acceptance from a HOA file "
+        "('-' for stdin) and print its equivalent LDGBA",
+    )
+    p.add_argument(
+        "--index",
+        type=int,
+        metavar="K",
+        help="with --hoa: which automaton of a file holding several (0-based)",
+    )
     p.add_argument("--format", choices=["hoa", "dot", "json"], default="hoa")
     p.add_argument(
         "--epsilon",
@@ -142,7 +154,38 @@ def _render(aut: Automaton, args: argparse.Namespace) -> str:
     return text if text.endswith("\n") else text + "\n"
 
 
+def _read_text(path: str) -> str:
+    return "\n".join(_read_lines(path)) + "\n"
+
+
+def _converted_hoa(args: argparse.Namespace) -> Automaton:
+    """The LDGBA of the automaton in ``--hoa FILE`` (``--index K`` of several)."""
+    if args.formula is not None or args.file is not None:
+        raise CliError("translate takes one of FORMULA, -F FILE or --hoa FILE")
+    if args.index is not None and args.index < 0:
+        raise CliError(f"--index must be at least 0, got {args.index}")
+    name = "<stdin>" if args.hoa == "-" else args.hoa
+    try:
+        aut = Automaton.from_hoa(_read_text(args.hoa), index=args.index)
+        return aut.to_ldgba(max_states=args.max_states)
+    except LdgbaError as e:
+        raise CliError(f"{name}: {e}") from None
+
+
 def _run_translate(args: argparse.Namespace, out: TextIO) -> None:
+    if args.hoa is not None:
+        aut = _converted_hoa(args)
+        try:
+            if args.automaton == "ldba":
+                aut = aut.to_ldba()
+            elif args.automaton == "dra":
+                aut = aut.to_dra(max_states=args.max_states)
+        except LdgbaError as e:
+            raise CliError(str(e)) from None
+        out.write(_render(aut, args))
+        return
+    if args.index is not None:
+        raise CliError("--index needs --hoa FILE")
     for where, formula in _formulas(args):
         try:
             aut = Automaton.from_ltl(

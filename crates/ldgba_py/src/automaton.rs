@@ -108,12 +108,49 @@ impl PyAutomaton {
         Ok(PyAutomaton { inner })
     }
 
-    /// Read one automaton in HOA v1 format.
+    /// Read an automaton in HOA v1/v1.1 format; `index` (0-based) picks one of several.
     #[staticmethod]
-    fn from_hoa(py: Python<'_>, text: &str) -> PyResult<Self> {
+    #[pyo3(signature = (text, index=None))]
+    fn from_hoa(py: Python<'_>, text: &str, index: Option<i64>) -> PyResult<Self> {
         let text = text.to_owned();
-        let inner = core_call(py, "from_hoa", move || aut::from_hoa(&text))?;
+        let inner = match index {
+            None => core_call(py, "from_hoa", move || aut::from_hoa(&text))?,
+            Some(i) => {
+                let i = usize::try_from(i).map_err(|_| {
+                    PyValueError::new_err(format!("index must be at least 0, not {i}"))
+                })?;
+                core_call(py, "from_hoa", move || aut::from_hoa_index(&text, i))?
+            }
+        };
         Ok(PyAutomaton { inner })
+    }
+
+    /// Number of automata in a HOA text (a stream of `HOA: ... --END--` blocks).
+    #[staticmethod]
+    fn hoa_count(text: &str) -> usize {
+        aut::hoa_count(text)
+    }
+
+    /// An equivalent limit-deterministic generalized Büchi automaton with one start state
+    /// (itself when it already is one), from any acceptance condition.
+    #[pyo3(signature = (max_states=100_000))]
+    fn to_ldgba(&self, py: Python<'_>, max_states: i64) -> PyResult<Self> {
+        let max_states = usize::try_from(max_states)
+            .ok()
+            .filter(|&m| m >= 1)
+            .ok_or_else(|| {
+                PyValueError::new_err(format!("max_states must be at least 1, not {max_states}"))
+            })?;
+        let a = &self.inner;
+        let inner = core_call(py, "to_ldgba", move || a.to_ldgba(max_states))?;
+        Ok(PyAutomaton { inner })
+    }
+
+    /// Whether products take the automaton as is (limit-deterministic generalized Büchi over
+    /// sets `0..k`, one start state); otherwise they need `to_ldgba()`.
+    fn is_product_ready(&self, py: Python<'_>) -> PyResult<bool> {
+        let inner = &self.inner;
+        detached(py, "is_product_ready", || aut::is_product_ready(inner))
     }
 
     /// The LDBA baseline: this LDGBA degeneralized to one Büchi set (counter construction).

@@ -127,6 +127,14 @@ pub enum CoreError {
     Checkpoint(CoreCheckpointError),
     /// Tables that would not fit in memory.
     Memory(CoreMemoryError),
+    /// An automaton that cannot be converted to an LDGBA.
+    Convert(ldgba_core::automaton::ConvertError),
+}
+
+impl From<ldgba_core::automaton::ConvertError> for CoreError {
+    fn from(e: ldgba_core::automaton::ConvertError) -> Self {
+        CoreError::Convert(e)
+    }
 }
 
 impl From<CoreMemoryError> for CoreError {
@@ -263,6 +271,12 @@ impl From<CoreError> for PyErr {
                 })
             }
             CoreError::Baseline(b) => TranslateError::new_err(b.to_string()),
+            CoreError::Convert(c @ ldgba_core::automaton::ConvertError::StateLimit { limit }) => {
+                with_attrs(py, StateLimitError::new_err(c.to_string()), |v| {
+                    v.setattr("limit", limit)
+                })
+            }
+            CoreError::Convert(c) => TranslateError::new_err(c.to_string()),
             CoreError::Checkpoint(c) => {
                 let path = match &c {
                     CoreCheckpointError::Io { path, .. }

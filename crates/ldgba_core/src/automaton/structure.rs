@@ -129,8 +129,12 @@ pub fn is_limit_deterministic(aut: &Automaton) -> bool {
     let Some(in_d) = deterministic_part(aut) else {
         return false;
     };
-    if aut.num_sets == 0 {
-        // Every infinite run is accepting: limit-determinism needs the whole automaton to be
+    if aut
+        .acceptance
+        .as_generalized_buchi()
+        .is_some_and(|s| s.is_empty())
+    {
+        // Every infinite run is accepting (`t`, whatever the number of declared sets): limit-determinism needs the whole automaton to be
         // deterministic after some point, which holds trivially only if it is deterministic.
         return aut.states.iter().all(|s| {
             s.epsilon.is_empty()
