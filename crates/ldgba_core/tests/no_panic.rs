@@ -6,7 +6,8 @@ mod common;
 
 use common::*;
 use ldgba_core::automaton::{
-    accepts_lasso, from_hoa, is_limit_deterministic, to_dot, to_hoa, EpsilonMode,
+    accepts_lasso, from_hoa, from_hoa_index, hoa_count, is_limit_deterministic, to_dot, to_hoa,
+    EpsilonMode,
 };
 use ldgba_core::ltl::{parse, to_string};
 use ldgba_core::Arena;
@@ -131,6 +132,14 @@ const HOA_TOKENS: &[&str] = &[
     "\u{1F600}",
     "/*",
     "*/",
+    "v1.1",
+    "Inf(!",
+    "Fin(!",
+    "ldgba-epsilon:",
+    "none",
+    "spot.highlight.states:",
+    "!deterministic",
+    "--END--\nHOA: v1\n",
 ];
 
 /// Valid HOA inputs exercising the reader's features (written by hand, not by the writer).
@@ -153,6 +162,13 @@ const HOA_SAMPLES: &[&str] = &[
      [!1] 0\n[1] 1\nState: 1\n[0 & !1] 1 {0}\n--END--\n",
     "HOA: v1\ntool: \"hand\" \"1.0\"\nname: \"esc \\\"quoted\\\" \\\\ name\"\nStates: 1\nStart: 0\nAP: 0\n\
      Acceptance: 0 t\n--BODY--\nState: 0 \"only\"\n[t] 0\n--END--\n",
+    "HOA: v1.1\nStates: 2\nStart: 0\nAP: 1 \"a\"\nacc-name: parity min odd 3\n\
+     Acceptance: 2 Fin(!0) | (Inf(1) & Fin(0))\nproperties: trans-labels explicit-labels !complete\n\
+     properties: !deterministic\nspot.highlight.states: 1 3\n--BODY--\nState: 0\n[0] 1 {0}\n\
+     [0] 0\nState: 1 {1}\n[!0] 0\n--END--\n",
+    "HOA: v1\nStates: 1\nStart: 0\nAP: 1 \"epsilon\"\nldgba-epsilon: none\nAcceptance: 1 Inf(0)\n\
+     --BODY--\nState: 0\n[0] 0 {0}\n--END--\nHOA: v1\nStates: 1\nStart: 0\nAcceptance: 0 t\n\
+     --BODY--\nState: 0\n[t] 0\n--END--\n",
 ];
 
 /// Run the parser on `text`; on success print the formula, on failure render the error.
@@ -167,8 +183,18 @@ fn parse_survives(text: &str) -> Result<(), String> {
     .map_err(|m| format!("{m}\n  input: {text:?}"))
 }
 
-/// Run the HOA reader on `text`; whatever it accepts must be writable and checkable.
+/// Run the HOA reader on `text`; whatever it accepts must be writable, checkable and
+/// convertible (under a small state limit); streams are counted and their second automaton
+/// read.
 fn hoa_survives(text: &str) -> Result<(), String> {
+    catching("hoa_count / from_hoa_index", || {
+        let n = hoa_count(text);
+        if let Ok(a) = from_hoa_index(text, 1) {
+            assert!(n >= 2, "index 1 read from a text of {n} automata");
+            drop(a.to_ldgba(500));
+        }
+    })
+    .map_err(|m| format!("{m}\n  input: {text:?}"))?;
     let aut = match catching("from_hoa", || from_hoa(text))
         .map_err(|m| format!("{m}\n  input: {text:?}"))?
     {
@@ -187,6 +213,12 @@ fn hoa_survives(text: &str) -> Result<(), String> {
             accepts_lasso(&aut, &w.prefix, &w.cycle);
         }
         is_limit_deterministic(&aut);
+        if let Ok(l) = aut.to_ldgba(500) {
+            assert!(
+                is_limit_deterministic(&l),
+                "conversion not limit-deterministic"
+            );
+        }
         drop((
             to_hoa(&aut, EpsilonMode::Keep),
             to_hoa(&aut, EpsilonMode::Fold),
