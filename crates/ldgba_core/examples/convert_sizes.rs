@@ -39,7 +39,7 @@ const PARITY: [(&str, &str); 3] = [
          [0&!1] 0 {1}\n[!0&!1] 0 {0}\n--END--\n",
     ),
     (
-        "priority of the last letter class, parity min even 4 (3 states)",
+        "a 3-state DPA, parity min even 4",
         "HOA: v1\nStates: 3\nStart: 0\nAP: 2 \"a\" \"b\"\nacc-name: parity min even 4\n\
          Acceptance: 4 Inf(0) | (Fin(1) & (Inf(2) | Fin(3)))\n--BODY--\n\
          State: 0\n[0&1] 1 {0}\n[0&!1] 2 {1}\n[!0] 0 {3}\nState: 1\n[0] 0 {2}\n[!0] 2 {3}\n\
@@ -93,7 +93,8 @@ fn main() {
         let dra = baselines::dra(&ldgba, 100_000).expect("DRA");
         let conv = dra.to_ldgba(100_000).expect("conversion");
         println!(
-            "| `{f}` | {} | {} / {} | {} |",
+            "| `{}` | {} | {} / {} | {} |",
+            f.replace('|', "\\|"),
             sizes(&ldgba),
             dra.num_states(),
             dra.num_sets / 2,
