@@ -355,3 +355,96 @@ fn mutations_are_caught() {
         assert!(!failures.is_empty(), "{m:?} is not caught");
     }
 }
+
+/// Every lasso with a prefix of at most 2 and a loop of 1–3 letters agrees.
+fn agree_exhaustively(a: &Automaton, b: &Automaton) {
+    let letters = 1u64 << a.aps.len();
+    let words = |len: usize| -> Vec<Vec<u64>> {
+        (0..letters.pow(len as u32))
+            .map(|mut w| {
+                (0..len)
+                    .map(|_| {
+                        let l = w % letters;
+                        w /= letters;
+                        l
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    for p in (0..=2).flat_map(words) {
+        for c in (1..=3).flat_map(words) {
+            assert_eq!(
+                accepts_lasso(a, &p, &c),
+                accepts_lasso(b, &p, &c),
+                "{p:?} ({c:?})^ω"
+            );
+        }
+    }
+}
+
+/// Nondeterministic Büchi automata of the issue (not limit-deterministic), as Spot might
+/// write them for GF p, FG p, F(p & X p) and GF p | GF !p.
+const NBAS: [&str; 4] = [
+    "HOA: v1\nStates: 2\nStart: 0\nAP: 1 \"p\"\nAcceptance: 1 Inf(0)\n--BODY--\n\
+     State: 0\n[t] 0\n[t] 1\nState: 1\n[0] 0 {0}\n[t] 1\n--END--\n",
+    "HOA: v1\nStates: 2\nStart: 0\nAP: 1 \"p\"\nAcceptance: 1 Inf(0)\n--BODY--\n\
+     State: 0\n[t] 0\n[0] 1\nState: 1\n[0] 1 {0}\n[0] 0\n--END--\n",
+    "HOA: v1\nStates: 3\nStart: 0\nAP: 1 \"p\"\nAcceptance: 1 Inf(0)\n--BODY--\n\
+     State: 0\n[t] 0\n[0] 1\nState: 1\n[0] 2\n[t] 0\nState: 2 {0}\n[t] 2\n[0] 0\n--END--\n",
+    "HOA: v1\nStates: 3\nStart: 0\nAP: 1 \"p\"\nAcceptance: 1 Inf(0)\n--BODY--\n\
+     State: 0\n[t] 1\n[t] 2\n[t] 0\nState: 1\n[0] 1 {0}\n[!0] 1\n[t] 2\nState: 2\n[!0] 2 {0}\n\
+     [0] 2\n[t] 1\n--END--\n",
+];
+
+#[test]
+fn the_issues_nondeterministic_buchi_automata() {
+    for text in NBAS {
+        let a = from_hoa(text).unwrap();
+        assert!(!is_limit_deterministic(&a), "{text}");
+        let l = a.to_ldgba(1000).unwrap();
+        assert!(is_product_ready(&l), "{text}");
+        agree_exhaustively(&a, &l);
+    }
+}
+
+#[test]
+fn product_ready_input_is_borrowed() {
+    use ldgba_core::automaton::for_product;
+    use std::borrow::Cow;
+    let a = ldgba_core::translate("GF a & FG b", &ldgba_core::TranslateOptions::default()).unwrap();
+    assert!(matches!(for_product(&a, 10).unwrap(), Cow::Borrowed(_)));
+    assert_eq!(a.to_ldgba(10).unwrap(), a);
+    // Two start states: one fresh start state, same language.
+    let mut two = a.clone();
+    two.initial = vec![0, a.states.len() as u32 - 1];
+    let l = for_product(&two, 100).unwrap();
+    assert!(matches!(l, Cow::Owned(_)) && is_product_ready(&l));
+    agree_exhaustively(&two, &l);
+    // A DRA whose Fin sets mark nothing is generalized Büchi: no copy is added.
+    let dra = from_hoa(
+        "HOA: v1\nStates: 1\nStart: 0\nAP: 1 \"a\"\nAcceptance: 2 Fin(0) & Inf(1)\n--BODY--\n\
+         State: 0\n[0] 0 {1}\n[!0] 0\n--END--\n",
+    )
+    .unwrap();
+    assert_eq!(dra.to_ldgba(10).unwrap().num_states(), 1);
+}
+
+#[test]
+fn limits_and_trivial_conditions() {
+    use ldgba_core::automaton::ConvertError;
+    let nba = from_hoa(NBAS[3]).unwrap();
+    assert_eq!(nba.to_ldgba(3), Err(ConvertError::StateLimit { limit: 3 }));
+    let none = from_hoa(
+        "HOA: v1\nStates: 1\nStart: 0\nAcceptance: 0 f\n--BODY--\nState: 0\n[t] 0\n--END--\n",
+    )
+    .unwrap()
+    .to_ldgba(10)
+    .unwrap();
+    assert!(is_product_ready(&none) && none.states[0].edges.is_empty());
+    let all = from_hoa("HOA: v1\nStates: 1\nStart: 0\nStart: 0\nAcceptance: 2 t\n--BODY--\nState: 0\n[t] 0\n--END--\n")
+        .unwrap()
+        .to_ldgba(10)
+        .unwrap();
+    assert!(is_product_ready(&all) && accepts_lasso(&all, &[], &[0]));
+}

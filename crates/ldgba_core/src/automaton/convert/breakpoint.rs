@@ -20,9 +20,10 @@
 
 use rustc_hash::FxHashMap;
 
+use super::bisim::{guard_of, guard_ref};
 use super::{ConvertError, Mutation};
 use crate::automaton::model::{Automaton, Cube, Edge, Guard, State};
-use crate::translate::bdd::{Bdd, Ref, FALSE};
+use crate::translate::bdd::Bdd;
 
 /// Most APs the edges leaving one subset state may mention (their letters are enumerated).
 pub const MAX_SUPPORT: u32 = 12;
@@ -132,31 +133,9 @@ impl Builder<'_> {
 }
 
 /// A guard from letter cubes, as an irredundant cover.
-fn cover(bdd: &mut Bdd, cubes: &[Cube]) -> Guard {
-    let mut f: Ref = FALSE;
-    for c in cubes {
-        let mut g = crate::translate::bdd::TRUE;
-        for b in 0..64 {
-            if c.care >> b & 1 == 1 {
-                let v = if c.value >> b & 1 == 1 {
-                    bdd.ithvar(b)
-                } else {
-                    bdd.nithvar(b)
-                };
-                g = bdd.and(g, v);
-            }
-        }
-        f = bdd.or(f, g);
-    }
-    let mut g = Guard {
-        cubes: bdd
-            .isop(f)
-            .into_iter()
-            .map(|(care, value)| Cube { care, value })
-            .collect(),
-    };
-    g.simplify();
-    g
+fn cover(bdd: &mut Bdd, cubes: Vec<Cube>) -> Guard {
+    let f = guard_ref(bdd, &Guard { cubes });
+    guard_of(bdd, f)
 }
 
 /// Build the semi-deterministic automaton (initial part, jumps, breakpoint components).
@@ -233,7 +212,7 @@ pub fn build(
             .into_iter()
             .map(|((target, marks), cubes)| Edge {
                 target,
-                guard: cover(&mut bdd, &cubes),
+                guard: cover(&mut bdd, cubes),
                 marks,
             })
             .collect();

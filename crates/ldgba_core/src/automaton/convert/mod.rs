@@ -11,13 +11,14 @@
 //!   acceptance): the copy construction of [`copy`]. D nondeterministic: the breakpoint
 //!   construction of [`breakpoint`].
 //! * The result is trimmed ([`trim`]): unreachable states and states without an accepting
-//!   future are dropped.
+//!   future are dropped; then bisimilar states are merged ([`bisim`]).
 //!
 //! Work is bounded: more than `max_states` states, more than
 //! [`crate::translate::work_budget`]`(max_states)` subset steps, a DNF of more than
 //! [`prepare::MAX_DISJUNCTS`] disjuncts or subset states whose edges mention more than
 //! [`breakpoint::MAX_SUPPORT`] APs end in an error.
 
+mod bisim;
 mod breakpoint;
 mod copy;
 mod prepare;
@@ -116,7 +117,14 @@ pub fn convert(
         return Ok(kept);
     }
     let e = prepare::epsilon_free_single_start(aut);
-    let dnf = prepare::small_dnf(&e.acceptance)?;
+    let dnf = prepare::restrict_to_used(prepare::small_dnf(&e.acceptance)?, &e);
+    if let [(0, inf)] = dnf[..] {
+        // Generalized Büchi once the unused sets are gone: no copy is needed when that
+        // form is limit-deterministic (e.g. a DRA whose Fin sets mark no edge).
+        if let Some(kept) = keep_ldgba(&as_generalized_buchi(&e, inf)) {
+            return Ok(finish(kept));
+        }
+    }
     let n = e.states.len();
     let in_acc = prepare::accepting_part(&e, &dnf);
     let det = (0..n).all(|q| !in_acc[q] || prepare::deterministic_state(&e.states[q]));
@@ -131,12 +139,38 @@ pub fn convert(
     } else {
         breakpoint::build(&e, &dnf, &in_acc, max_states, mutation)?
     };
-    let mut out = trim::trim(&built);
+    Ok(finish(built))
+}
+
+/// Trim, merge bisimilar states, trim again (renumbering), name the acceptance.
+fn finish(built: Automaton) -> Automaton {
+    let mut out = trim::trim(&bisim::merge_bisimilar(&trim::trim(&built)));
     out.acc_name = Some(match out.num_sets {
+        0 => "all".to_string(),
         1 => "Buchi".to_string(),
         k => format!("generalized-Buchi {k}"),
     });
-    Ok(out)
+    out
+}
+
+/// The automaton with acceptance `⋀_{s ∈ inf} Inf(s)`, its sets renumbered `0..|inf|`;
+/// for `inf = ∅` (every run accepting) one set on every edge.
+fn as_generalized_buchi(aut: &Automaton, inf: u64) -> Automaton {
+    let order: Vec<u32> = (0..64).filter(|s| inf >> s & 1 == 1).collect();
+    let mut out = aut.clone();
+    for st in &mut out.states {
+        for e in &mut st.edges {
+            e.marks = order
+                .iter()
+                .enumerate()
+                .fold(u64::from(order.is_empty()), |m, (j, &s)| {
+                    m | (e.marks >> s & 1) << j
+                });
+        }
+    }
+    out.num_sets = order.len().max(1) as u32;
+    out.acceptance = AccCond::generalized_buchi(out.num_sets);
+    out
 }
 
 /// Indices in range: states, start states, marks (marks above `num_sets` are ignored by

@@ -130,6 +130,29 @@ pub fn small_dnf(c: &AccCond) -> Result<Vec<(u64, u64)>, ConvertError> {
     Ok(kept)
 }
 
+/// The DNF with the sets that mark no edge resolved: `Fin` of such a set holds, `Inf` of it
+/// fails (its disjunct is dropped).
+pub fn restrict_to_used(dnf: Vec<(u64, u64)>, aut: &Automaton) -> Vec<(u64, u64)> {
+    let used = aut
+        .states
+        .iter()
+        .flat_map(|s| s.edges.iter())
+        .fold(0u64, |m, e| m | e.marks);
+    let v: Vec<(u64, u64)> = dnf
+        .into_iter()
+        .filter(|&(_, inf)| inf & !used == 0)
+        .map(|(fin, inf)| (fin & used, inf))
+        .collect();
+    let mut kept: Vec<(u64, u64)> = Vec::with_capacity(v.len());
+    for (f, i) in v {
+        if !kept.iter().any(|&(kf, ki)| kf & !f == 0 && ki & !i == 0) {
+            kept.retain(|&(kf, ki)| !(f & !kf == 0 && i & !ki == 0));
+            kept.push((f, i));
+        }
+    }
+    kept
+}
+
 /// States where an accepting run may stay forever, closed under successors: every state of
 /// a strongly connected component that holds a cycle avoiding some disjunct's Fin sets and
 /// seeing all of its Inf sets, and everything reachable from one. Every accepting run of an
