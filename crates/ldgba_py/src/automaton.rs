@@ -216,7 +216,8 @@ impl PyAutomaton {
         })
     }
 
-    /// HOA v1 text; `epsilon="keep"` writes ε-jumps as edges on the reserved AP `epsilon`.
+    /// HOA v1 text; `epsilon="keep"` writes ε-jumps as edges on a reserved AP (`epsilon`, named
+    /// by the header item `ldgba-epsilon:`), and both modes read back into the same language.
     #[pyo3(signature = (epsilon="fold"))]
     fn to_hoa(&self, py: Python<'_>, epsilon: &str) -> PyResult<String> {
         let mode = epsilon_mode(epsilon)?;

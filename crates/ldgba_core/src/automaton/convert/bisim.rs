@@ -11,6 +11,9 @@ use crate::automaton::model::{Automaton, Cube, Edge, Guard, State};
 use crate::automaton::structure::deterministic_part;
 use crate::translate::bdd::{Bdd, Ref, FALSE, TRUE};
 
+/// Most state and edge visits of the refinement (each round visits all of them).
+const MAX_WORK: usize = 50_000_000;
+
 /// The guard as a BDD (equal functions give equal references).
 pub fn guard_ref(bdd: &mut Bdd, g: &Guard) -> Ref {
     let mut f = FALSE;
@@ -77,7 +80,13 @@ pub fn merge_bisimilar(aut: &Automaton) -> Automaton {
         .collect();
     let mut class: Vec<u32> = in_d.iter().map(|&d| u32::from(d)).collect();
     let mut count = 0;
+    let mut work = 0usize;
     loop {
+        // A partition cut short is no bisimulation: past the budget nothing is merged.
+        work += n + aut.states.iter().map(|s| s.edges.len()).sum::<usize>();
+        if work > MAX_WORK {
+            return aut.clone();
+        }
         let mut ids: FxHashMap<(u32, Vec<u32>, Vec<(u32, u64, Ref)>), u32> = FxHashMap::default();
         let mut next = vec![0u32; n];
         for q in 0..n {

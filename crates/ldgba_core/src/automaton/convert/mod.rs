@@ -8,15 +8,17 @@
 //! * Otherwise ε-jumps are folded, start states merged, the acceptance put in DNF, and the
 //!   accepting part D computed (components an accepting run can end in, closed under
 //!   successors). D deterministic (deterministic and limit-deterministic inputs of any
-//!   acceptance): the copy construction of [`copy`]. D nondeterministic: the breakpoint
-//!   construction of [`breakpoint`].
-//! * The result is trimmed ([`trim`]): unreachable states and states without an accepting
-//!   future are dropped; then bisimilar states are merged ([`bisim`]).
+//!   acceptance): the copy construction of `copy.rs`. D nondeterministic: the breakpoint
+//!   construction of `breakpoint.rs`.
+//! * Sets that mark no edge are resolved first (`Fin` holds, `Inf` fails): an input that is
+//!   then generalized Büchi and limit-deterministic is kept without copies.
+//! * The result is trimmed (`trim.rs`): unreachable states and states without an accepting
+//!   future are dropped; then bisimilar states are merged (`bisim.rs`).
 //!
 //! Work is bounded: more than `max_states` states, more than
 //! [`crate::translate::work_budget`]`(max_states)` subset steps, a DNF of more than
-//! [`prepare::MAX_DISJUNCTS`] disjuncts or subset states whose edges mention more than
-//! [`breakpoint::MAX_SUPPORT`] APs end in an error.
+//! [`MAX_DISJUNCTS`] disjuncts or subset states whose edges mention more than
+//! [`MAX_SUPPORT`] APs end in an error.
 
 mod bisim;
 mod breakpoint;
@@ -116,7 +118,8 @@ pub fn convert(
     if let Some(kept) = keep_ldgba(aut) {
         return Ok(kept);
     }
-    let e = prepare::epsilon_free_single_start(aut);
+    let budget = crate::translate::work_budget(max_states);
+    let e = prepare::epsilon_free_single_start(aut, budget, max_states)?;
     let dnf = prepare::restrict_to_used(prepare::small_dnf(&e.acceptance)?, &e);
     if let [(0, inf)] = dnf[..] {
         // Generalized Büchi once the unused sets are gone: no copy is needed when that

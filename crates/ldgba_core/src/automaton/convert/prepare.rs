@@ -32,9 +32,16 @@ pub fn deterministic_state(s: &State) -> bool {
 /// `q` (a run `q -ε-> p -a-> r` is the step `q -a-> r`). Several start states get a fresh
 /// start state carrying the union of their (folded) edges; it has no incoming edge, so the
 /// marks it copies are seen at most once and cannot change acceptance.
-pub fn epsilon_free_single_start(aut: &Automaton) -> Automaton {
+///
+/// Folding can copy many edges; more than `max_edges` in all is a state-limit error.
+pub fn epsilon_free_single_start(
+    aut: &Automaton,
+    max_edges: u64,
+    limit: usize,
+) -> Result<Automaton, ConvertError> {
     let n = aut.states.len();
     let mut out = aut.clone();
+    let mut total = 0u64;
     if aut.num_epsilon_edges() > 0 {
         for (q, st) in out.states.iter_mut().enumerate() {
             let mut seen = vec![false; n];
@@ -47,6 +54,10 @@ pub fn epsilon_free_single_start(aut: &Automaton) -> Automaton {
                 }
                 edges.extend(aut.states[p as usize].edges.iter().cloned());
                 stack.extend(aut.states[p as usize].epsilon.iter().copied());
+                total += aut.states[p as usize].edges.len() as u64 + 1;
+                if total > max_edges {
+                    return Err(ConvertError::StateLimit { limit });
+                }
             }
             st.edges = dedup_edges(edges);
             st.epsilon.clear();
@@ -74,7 +85,7 @@ pub fn epsilon_free_single_start(aut: &Automaton) -> Automaton {
             out.initial = vec![n as u32];
         }
     }
-    out
+    Ok(out)
 }
 
 /// Drop repeated `(target, marks, guard)` edges.
