@@ -11,6 +11,9 @@ use crate::automaton::model::{Automaton, Cube, Edge, Guard, State};
 use crate::automaton::structure::deterministic_part;
 use crate::translate::bdd::{Bdd, Ref, FALSE, TRUE};
 
+/// A state's class, its ε-targets' classes and its grouped edges.
+type Signature = (u32, Vec<u32>, Vec<(u32, u64, Ref)>);
+
 /// Most state and edge visits of the refinement (each round visits all of them).
 const MAX_WORK: usize = 50_000_000;
 
@@ -87,7 +90,7 @@ pub fn merge_bisimilar(aut: &Automaton) -> Automaton {
         if work > MAX_WORK {
             return aut.clone();
         }
-        let mut ids: FxHashMap<(u32, Vec<u32>, Vec<(u32, u64, Ref)>), u32> = FxHashMap::default();
+        let mut ids: FxHashMap<Signature, u32> = FxHashMap::default();
         let mut next = vec![0u32; n];
         for q in 0..n {
             let st = &aut.states[q];
