@@ -29,6 +29,16 @@ struct BodyCtx {
     declared: Option<u32>,
 }
 
+impl BodyCtx {
+    /// A letter edge's marks plus the complemented sets it belongs to.
+    fn with_complements(&self, marks: u64) -> u64 {
+        self.complements
+            .iter()
+            .filter(|&&(i, _)| marks >> i & 1 == 0)
+            .fold(marks, |m, &(_, c)| m | 1u64 << (c & 63))
+    }
+}
+
 impl Parser<'_> {
     fn acc_sig(&mut self, sets: u32) -> Result<u64, HoaError> {
         self.expect(Tok::LBrace)?;
@@ -212,13 +222,7 @@ impl Parser<'_> {
                 Lowered::Letters(guard) => st.edges.push(Edge {
                     target,
                     guard,
-                    marks: ctx.complements.iter().fold(marks, |m, &(i, c)| {
-                        if m >> i & 1 == 0 {
-                            m | 1u64 << (c & 63)
-                        } else {
-                            m
-                        }
-                    }),
+                    marks: ctx.with_complements(marks),
                 }),
             }
         }

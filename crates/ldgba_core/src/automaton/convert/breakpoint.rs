@@ -138,6 +138,36 @@ fn cover(bdd: &mut Bdd, cubes: Vec<Cube>) -> Guard {
     guard_of(bdd, f)
 }
 
+/// The input without marks, each state of the accepting part jumping to `(i, {q}, ∅, 0)`.
+fn initial_part(b: &mut Builder<'_>, in_acc: &[bool]) -> Result<Automaton, ConvertError> {
+    let aut = b.aut;
+    let mut out = Automaton::new(aut.aps.clone(), 1);
+    out.name = aut.name.clone();
+    out.initial = aut.initial.clone();
+    for (q, s) in aut.states.iter().enumerate() {
+        let mut jumps = Vec::new();
+        if in_acc[q] {
+            for i in 0..b.dnf.len() {
+                jumps.push(b.id((i, vec![q as u32], Vec::new(), 0))?);
+            }
+        }
+        let edges = s
+            .edges
+            .iter()
+            .map(|e| Edge {
+                marks: 0,
+                ..e.clone()
+            })
+            .collect();
+        out.states.push(State {
+            name: s.name.clone(),
+            edges,
+            epsilon: jumps,
+        });
+    }
+    Ok(out)
+}
+
 /// Build the semi-deterministic automaton (initial part, jumps, breakpoint components).
 pub fn build(
     aut: &Automaton,
@@ -171,30 +201,7 @@ pub fn build(
         budget: crate::translate::work_budget(max_states),
         mutation,
     };
-    let mut out = Automaton::new(aut.aps.clone(), 1);
-    out.name = aut.name.clone();
-    out.initial = aut.initial.clone();
-    for (q, s) in aut.states.iter().enumerate() {
-        let mut jumps = Vec::new();
-        if in_acc[q] {
-            for i in 0..dnf.len() {
-                jumps.push(b.id((i, vec![q as u32], Vec::new(), 0))?);
-            }
-        }
-        let edges = s
-            .edges
-            .iter()
-            .map(|e| Edge {
-                marks: 0,
-                ..e.clone()
-            })
-            .collect();
-        out.states.push(State {
-            name: s.name.clone(),
-            edges,
-            epsilon: jumps,
-        });
-    }
+    let mut out = initial_part(&mut b, in_acc)?;
     let mut bdd = Bdd::new();
     let mut next = 0;
     while next < b.keys.len() {
