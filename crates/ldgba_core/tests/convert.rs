@@ -388,8 +388,8 @@ fn agree_exhaustively(a: &Automaton, b: &Automaton) {
 const NBAS: [&str; 4] = [
     "HOA: v1\nStates: 2\nStart: 0\nAP: 1 \"p\"\nAcceptance: 1 Inf(0)\n--BODY--\n\
      State: 0\n[t] 0\n[t] 1\nState: 1\n[0] 0 {0}\n[t] 1\n--END--\n",
-    "HOA: v1\nStates: 2\nStart: 0\nAP: 1 \"p\"\nAcceptance: 1 Inf(0)\n--BODY--\n\
-     State: 0\n[t] 0\n[0] 1\nState: 1\n[0] 1 {0}\n[0] 0\n--END--\n",
+    "HOA: v1\nStates: 3\nStart: 0\nAP: 1 \"p\"\nAcceptance: 1 Inf(0)\n--BODY--\n\
+     State: 0\n[t] 0\n[0] 1\nState: 1\n[0] 1 {0}\n[0] 2\nState: 2\n[0] 1\n--END--\n",
     "HOA: v1\nStates: 3\nStart: 0\nAP: 1 \"p\"\nAcceptance: 1 Inf(0)\n--BODY--\n\
      State: 0\n[t] 0\n[0] 1\nState: 1\n[0] 2\n[t] 0\nState: 2 {0}\n[t] 2\n[0] 0\n--END--\n",
     "HOA: v1\nStates: 3\nStart: 0\nAP: 1 \"p\"\nAcceptance: 1 Inf(0)\n--BODY--\n\
