@@ -4,7 +4,7 @@
 //! automata that are not limit-deterministic, deterministic parity, Rabin and co-Büchi ones.
 
 use ldgba_core::analysis::feasibility;
-use ldgba_core::automaton::{for_product, from_hoa, is_limit_deterministic};
+use ldgba_core::automaton::{for_product, from_hoa, is_limit_deterministic, is_product_ready};
 use ldgba_core::mdp::{Choice, Mdp, Transition};
 use ldgba_core::{translate, TranslateOptions};
 use rand::{Rng, SeedableRng};
@@ -120,4 +120,53 @@ fn converted_automata_give_the_translators_probabilities() {
             );
         }
     }
+}
+
+/// The issue's "0.5 where Storm says 1": an NBA for `GF p | GF !p` that commits at its first
+/// step to one disjunct, on an MDP whose coin decides after that step which one holds.
+#[test]
+fn committing_nba_needs_the_conversion() {
+    let nba = from_hoa(
+        "HOA: v1\nStates: 3\nStart: 0\nAP: 1 \"p\"\nAcceptance: 1 Inf(0)\n--BODY--\n\
+         State: 0\n[t] 1\n[t] 2\nState: 1\n[0] 1 {0}\n[!0] 1\nState: 2\n[!0] 2 {0}\n[0] 2\n--END--\n",
+    )
+    .unwrap();
+    // Limit-deterministic by structure, but its letter nondeterminism is a commitment.
+    assert!(is_limit_deterministic(&nba) && !is_product_ready(&nba));
+    let one = |next| vec![Transition { next, prob: 1.0 }];
+    let m = Mdp {
+        aps: vec!["p".into()],
+        state_names: vec!["coin".into(), "only p".into(), "only !p".into()],
+        action_names: vec!["go".into()],
+        choices: vec![
+            vec![Choice {
+                action: 0,
+                transitions: vec![
+                    Transition { next: 1, prob: 0.5 },
+                    Transition { next: 2, prob: 0.5 },
+                ],
+            }],
+            vec![Choice {
+                action: 0,
+                transitions: one(1),
+            }],
+            vec![Choice {
+                action: 0,
+                transitions: one(2),
+            }],
+        ],
+        labels: vec![vec![(0, 1.0)], vec![(1, 1.0)], vec![(0, 1.0)]],
+        initial: 0,
+    };
+    let converted = feasibility(&m, &for_product(&nba, 1000).unwrap()).unwrap();
+    assert!(
+        (converted.max_p_phi - 1.0).abs() < 1e-6,
+        "{}",
+        converted.max_p_phi
+    );
+    let raw = feasibility(&m, &nba).map(|f| f.max_p_phi);
+    eprintln!(
+        "unconverted NBA: {raw:?}, converted: {}",
+        converted.max_p_phi
+    );
 }

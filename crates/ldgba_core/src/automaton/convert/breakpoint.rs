@@ -5,8 +5,8 @@
 //! Per disjunct i of the acceptance's DNF, `G_i` is the input without the edges carrying a
 //! Fin set of i, with the Inf sets `I_i[0..m]` as generalized Büchi sets (none: every edge
 //! counts, m = 1). The result is
-//! * the initial part: the input with its marks removed (nondeterminism is allowed there);
-//! * from each state q of the accepting part, an ε-jump to the state `(i, {q}, ∅, 0)` of a
+//! * the initial part: the subset construction of the input, without marks (`subset.rs`);
+//! * from each subset, for each of its states q in the accepting part, an ε-jump to `(i, {q}, ∅, 0)` of a
 //!   deterministic component whose states `(i, P, Q, ℓ)` follow, on a letter, every
 //!   `G_i`-run from the jump point (`P' = succ(P)`) and those that have seen set `I_i[ℓ]`
 //!   since the last breakpoint (`Q' = succ(Q) ∪ succ_ℓ(P)`). When `Q' = P'` (a breakpoint)
@@ -15,12 +15,14 @@
 //! Infinitely many breakpoints mean (König's lemma) a run from the jump point through every
 //! level, i.e. an accepting run of `G_i`; conversely an accepting run of the input avoids
 //! `F_i` from some point on, and the jump taken at the right state of it reaches infinitely
-//! many breakpoints. The result is Büchi (one set) and limit-deterministic: the components
-//! are deterministic, closed, hold every mark and every ε-target.
+//! many breakpoints (the subset at that point holds the state). The result is Büchi (one set)
+//! and limit-deterministic: the components are deterministic, closed, hold every mark and
+//! every ε-target, and the initial part is deterministic too (cut-deterministic).
 
 use rustc_hash::FxHashMap;
 
 use super::bisim::{guard_of, guard_ref};
+use super::subset::{initial_automaton, SubsetPart};
 use super::{ConvertError, Mutation};
 use crate::automaton::model::{Automaton, Cube, Edge, Guard, State};
 use crate::translate::bdd::Bdd;
@@ -38,6 +40,8 @@ struct Builder<'a> {
     levels: Vec<Vec<u64>>,
     keys: Vec<Key>,
     index: FxHashMap<Key, u32>,
+    /// Number of the first component state (after the initial part).
+    base: usize,
     max_states: usize,
     work: u64,
     budget: u64,
@@ -50,12 +54,12 @@ impl Builder<'_> {
         if let Some(&i) = self.index.get(&key) {
             return Ok(i);
         }
-        if self.aut.states.len() + self.keys.len() >= self.max_states {
+        if self.base + self.keys.len() >= self.max_states {
             return Err(ConvertError::StateLimit {
                 limit: self.max_states,
             });
         }
-        let i = (self.aut.states.len() + self.keys.len()) as u32;
+        let i = (self.base + self.keys.len()) as u32;
         self.index.insert(key.clone(), i);
         self.keys.push(key);
         Ok(i)
@@ -138,32 +142,21 @@ fn cover(bdd: &mut Bdd, cubes: Vec<Cube>) -> Guard {
     guard_of(bdd, f)
 }
 
-/// The input without marks, each state of the accepting part jumping to `(i, {q}, ∅, 0)`.
-fn initial_part(b: &mut Builder<'_>, in_acc: &[bool]) -> Result<Automaton, ConvertError> {
-    let aut = b.aut;
-    let mut out = Automaton::new(aut.aps.clone(), 1);
-    out.name = aut.name.clone();
-    out.initial = aut.initial.clone();
-    for (q, s) in aut.states.iter().enumerate() {
-        let mut jumps = Vec::new();
-        if in_acc[q] {
+/// The deterministic initial part, each subset jumping to `(i, {q}, ∅, 0)` for each of its
+/// members q in the accepting part.
+fn initial_part(
+    b: &mut Builder<'_>,
+    part: &SubsetPart,
+    in_acc: &[bool],
+) -> Result<Automaton, ConvertError> {
+    let mut out = initial_automaton(b.aut, part, 1);
+    for (s, m) in part.members.iter().enumerate() {
+        for &q in m.iter().filter(|&&q| in_acc[q as usize]) {
             for i in 0..b.dnf.len() {
-                jumps.push(b.id((i, vec![q as u32], Vec::new(), 0))?);
+                let t = b.id((i, vec![q], Vec::new(), 0))?;
+                out.states[s].epsilon.push(t);
             }
         }
-        let edges = s
-            .edges
-            .iter()
-            .map(|e| Edge {
-                marks: 0,
-                ..e.clone()
-            })
-            .collect();
-        out.states.push(State {
-            name: s.name.clone(),
-            edges,
-            epsilon: jumps,
-        });
     }
     Ok(out)
 }
@@ -173,6 +166,7 @@ pub fn build(
     aut: &Automaton,
     dnf: &[(u64, u64)],
     in_acc: &[bool],
+    part: &SubsetPart,
     max_states: usize,
     mutation: Mutation,
 ) -> Result<Automaton, ConvertError> {
@@ -196,12 +190,13 @@ pub fn build(
         levels,
         keys: Vec::new(),
         index: FxHashMap::default(),
+        base: part.members.len(),
         max_states,
         work: 0,
         budget: crate::translate::work_budget(max_states),
         mutation,
     };
-    let mut out = initial_part(&mut b, in_acc)?;
+    let mut out = initial_part(&mut b, part, in_acc)?;
     let mut bdd = Bdd::new();
     let mut next = 0;
     while next < b.keys.len() {

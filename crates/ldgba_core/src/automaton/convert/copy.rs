@@ -3,26 +3,29 @@
 //! acceptance: parity, Rabin, Streett, DNF).
 //!
 //! With the acceptance in DNF `⋁_i (⋀_{f∈F_i} Fin(f) ∧ ⋀_{j} Inf(I_i[j]))`, the result is
-//! * the initial part: the input with every mark removed (its own nondeterminism, if any, is
-//!   allowed there);
+//! * the initial part: the subset construction of the input, without marks (`subset.rs`;
+//!   for a deterministic input, the input itself);
 //! * for each disjunct i, an accepting copy of the accepting part D (see
-//!   [`super::prepare::accepting_part`]) entered by an ε-jump from the same state of the
-//!   initial part: edges carrying a set of F_i are removed, and an edge is put in set j when
+//!   [`super::prepare::accepting_part`]) entered by an ε-jump from every subset holding the
+//!   state: edges carrying a set of F_i are removed, and an edge is put in set j when
 //!   it carries `I_i[j]`; sets `|I_i| .. K` mark every edge of copy i (K = max_i |I_i|, at
 //!   least 1), so that copy i is accepting exactly when its own Inf sets are.
 //!
 //! Language: an accepting run of the input is, from some point on, inside D (D holds every
 //! component an accepting run can end in and is closed under successors) and sees no set of
-//! some F_i; jumping into copy i at such a point follows the same run and sees all I_i sets
-//! infinitely often, i.e. all K sets. Conversely a run that ends in copy i follows an input
-//! run that from the jump on avoids F_i and sees every `I_i[j]` infinitely often.
+//! some F_i; the subset reached at that point holds the run's state, and jumping into copy i
+//! there follows the same run and sees all I_i sets infinitely often, i.e. all K sets.
+//! Conversely a run that ends in copy i follows an input run (the subsets hold exactly the
+//! states the input can be in) that from the jump on avoids F_i and sees every `I_i[j]`
+//! infinitely often.
 //!
 //! Limit-determinism: the copies hold every marked edge and every ε-target, are closed under
 //! successors (D is), and are deterministic because D is and removing edges keeps that; the
-//! initial part has no marks and no edge into it leaves a copy. For an input that is only
-//! limit-deterministic, D lies in its deterministic part, which is why the copies are built
-//! from D and never from the nondeterministic rest.
+//! initial part has no marks, is deterministic, and no edge into it leaves a copy. For an
+//! input that is only limit-deterministic, D lies in its deterministic part, which is why the
+//! copies are built from D and never from the nondeterministic rest.
 
+use super::subset::SubsetPart;
 use super::Mutation;
 use crate::automaton::model::{Automaton, Edge, State};
 
@@ -45,31 +48,22 @@ pub fn sets_needed(dnf: &[(u64, u64)]) -> u32 {
         .max(1)
 }
 
-/// Build the copies (the caller checked that D is deterministic and the size fits).
-pub fn build(aut: &Automaton, dnf: &[(u64, u64)], in_d: &[bool], mutation: Mutation) -> Automaton {
+/// Build the copies behind the deterministic initial part `part` (the caller checked that D
+/// is deterministic and the size fits).
+pub fn build(
+    aut: &Automaton,
+    dnf: &[(u64, u64)],
+    in_d: &[bool],
+    part: &SubsetPart,
+    mutation: Mutation,
+) -> Automaton {
     let n = aut.states.len();
     let k = sets_needed(dnf);
     let all = if k >= 64 { u64::MAX } else { (1u64 << k) - 1 };
-    let mut out = Automaton::new(aut.aps.clone(), k);
-    out.name = aut.name.clone();
-    out.initial = aut.initial.clone();
-    out.states = aut
-        .states
-        .iter()
-        .map(|s| State {
-            name: s.name.clone(),
-            edges: s
-                .edges
-                .iter()
-                .map(|e| Edge {
-                    marks: 0,
-                    ..e.clone()
-                })
-                .collect(),
-            epsilon: Vec::new(),
-        })
-        .collect();
+    let mut out = super::subset::initial_automaton(aut, part, k);
     let members: Vec<usize> = (0..n).filter(|&q| in_d[q]).collect();
+    // Jumps of subset s: to the copies of its members in D (numbered below).
+    let mut jumps_of: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
     let mut id = vec![u32::MAX; n];
     for (i, &(fin, inf)) in dnf.iter().enumerate() {
         let base = out.states.len() as u32;
@@ -110,7 +104,14 @@ pub fn build(aut: &Automaton, dnf: &[(u64, u64)], in_d: &[bool], mutation: Mutat
                 edges,
                 epsilon: Vec::new(),
             });
-            out.states[q].epsilon.push(id[q]);
+            jumps_of[q].push((i, id[q] as usize));
+        }
+    }
+    for (s, m) in part.members.iter().enumerate() {
+        for &q in m {
+            for &(_, t) in &jumps_of[q as usize] {
+                out.states[s].epsilon.push(t as u32);
+            }
         }
     }
     out

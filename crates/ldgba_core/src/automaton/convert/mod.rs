@@ -2,14 +2,16 @@
 //! several start states) into an equivalent limit-deterministic generalized Büchi automaton
 //! with one start state, the form the products need.
 //!
-//! * Already limit-deterministic generalized Büchi ([`is_limit_deterministic`]): kept, its
-//!   sets renumbered to `0..k` if some are unused, several start states merged into a fresh
-//!   one.
+//! * Already limit-deterministic generalized Büchi ([`is_limit_deterministic`]) with one
+//!   start state and no letter nondeterminism (ε-jumps its only choices, see
+//!   [`is_product_ready`]): kept, its sets renumbered to `0..k` if some are unused.
 //! * Otherwise ε-jumps are folded, start states merged, the acceptance put in DNF, and the
 //!   accepting part D computed (components an accepting run can end in, closed under
-//!   successors). D deterministic (deterministic and limit-deterministic inputs of any
-//!   acceptance): the copy construction of `copy.rs`. D nondeterministic: the breakpoint
-//!   construction of `breakpoint.rs`.
+//!   successors). The initial part of the result is the subset construction of the input
+//!   (`subset.rs`: deterministic, so that every choice is a jump that can wait). D
+//!   deterministic (deterministic and limit-deterministic inputs of any acceptance): the copy
+//!   construction of `copy.rs`. D nondeterministic: the breakpoint construction of
+//!   `breakpoint.rs`. The result is what Seminator calls cut-deterministic.
 //! * Sets that mark no edge are resolved first (`Fin` holds, `Inf` fails): an input that is
 //!   then generalized Büchi and limit-deterministic is kept without copies.
 //! * The result is trimmed (`trim.rs`): unreachable states and states without an accepting
@@ -24,11 +26,12 @@ mod bisim;
 mod breakpoint;
 mod copy;
 mod prepare;
+mod subset;
 mod trim;
 
 use std::borrow::Cow;
 
-use super::model::{AccCond, Automaton, Edge, State};
+use super::model::{AccCond, Automaton, State};
 use super::structure::is_limit_deterministic;
 
 pub use breakpoint::MAX_SUPPORT;
@@ -90,11 +93,29 @@ impl Automaton {
 }
 
 /// Whether the automaton is what the products take as is: limit-deterministic, generalized
-/// Büchi over exactly the sets `0..num_sets`, one start state.
+/// Büchi over exactly the sets `0..num_sets`, one start state, and deterministic on letters
+/// outside the deterministic part too, so that ε-jumps are its only choices.
+///
+/// The last condition is not part of limit-determinism, but a product needs it: it resolves
+/// nondeterminism without seeing the future, and a nondeterministic letter edge into the
+/// deterministic part can force a choice before the information it needs exists (see
+/// `subset.rs`); an ε-jump can always wait.
 pub fn is_product_ready(aut: &Automaton) -> bool {
     aut.initial.len() == 1
         && aut.acceptance.as_generalized_buchi() == Some((0..aut.num_sets).collect())
         && is_limit_deterministic(aut)
+        && letter_deterministic(aut)
+}
+
+/// Whether no state has two letter edges sharing a letter (ε-jumps aside).
+fn letter_deterministic(aut: &Automaton) -> bool {
+    aut.states.iter().all(|s| {
+        s.edges.iter().enumerate().all(|(i, a)| {
+            s.edges[i + 1..]
+                .iter()
+                .all(|b| !prepare::overlap(&a.guard, &b.guard))
+        })
+    })
 }
 
 /// The automaton a product should be built on: the input itself when
@@ -131,16 +152,18 @@ pub fn convert(
     let n = e.states.len();
     let in_acc = prepare::accepting_part(&e, &dnf);
     let det = (0..n).all(|q| !in_acc[q] || prepare::deterministic_state(&e.states[q]));
-    let built = if dnf.is_empty() {
-        empty(&e)
-    } else if det {
-        let size = n + dnf.len() * in_acc.iter().filter(|&&b| b).count();
+    if dnf.is_empty() {
+        return Ok(finish(empty(&e)));
+    }
+    let part = subset::build(&e, max_states, budget)?;
+    let built = if det {
+        let size = part.members.len() + dnf.len() * in_acc.iter().filter(|&&b| b).count();
         if size > max_states {
             return Err(ConvertError::StateLimit { limit: max_states });
         }
-        copy::build(&e, &dnf, &in_acc, mutation)
+        copy::build(&e, &dnf, &in_acc, &part, mutation)
     } else {
-        breakpoint::build(&e, &dnf, &in_acc, max_states, mutation)?
+        breakpoint::build(&e, &dnf, &in_acc, &part, max_states, mutation)?
     };
     Ok(finish(built))
 }
@@ -201,13 +224,12 @@ fn validate(aut: &Automaton) -> Result<(), ConvertError> {
     Ok(())
 }
 
-/// The input when already limit-deterministic generalized Büchi, made product-ready: its
-/// sets renumbered in order of use, several start states merged into a fresh one (whose
-/// edges are those of the start states without marks and whose jumps are theirs: a fresh
-/// state has no incoming edge, so it stays outside the deterministic part).
+/// The input when already limit-deterministic generalized Büchi with one start state and
+/// letter-deterministic (see [`is_product_ready`]), its sets renumbered in order of use.
+/// Otherwise `None`: the general path then builds a deterministic initial part.
 fn keep_ldgba(aut: &Automaton) -> Option<Automaton> {
     let sets = aut.acceptance.as_generalized_buchi()?;
-    if !is_limit_deterministic(aut) || (sets.is_empty() && aut.initial.len() != 1) {
+    if aut.initial.len() != 1 || !is_limit_deterministic(aut) || !letter_deterministic(aut) {
         return None;
     }
     let mut out = aut.clone();
@@ -222,22 +244,6 @@ fn keep_ldgba(aut: &Automaton) -> Option<Automaton> {
         }
         out.num_sets = sets.len() as u32;
         out.acceptance = AccCond::generalized_buchi(out.num_sets);
-    }
-    if out.initial.len() != 1 {
-        let mut start = State::default();
-        for &q in &aut.initial {
-            let s = &out.states[q as usize];
-            start.edges.extend(s.edges.iter().map(|e| Edge {
-                marks: 0,
-                ..e.clone()
-            }));
-            start.epsilon.extend(s.epsilon.iter().copied());
-        }
-        start.epsilon.sort_unstable();
-        start.epsilon.dedup();
-        out.initial = vec![out.states.len() as u32];
-        out.states.push(start);
-        return Some(trim::trim(&out));
     }
     Some(out)
 }
