@@ -139,7 +139,7 @@ class Automaton:
     def to_ldgba(self, max_states: int = 100000) -> Automaton:
         """An equivalent LDGBA with one start state, from any acceptance condition."""
     def is_product_ready(self) -> bool:
-        """Whether products take the automaton as is (else they need ``to_ldgba()``)."""
+        """Whether products take the automaton as is (ε-jumps its only choices; else ``to_ldgba()``)."""
     @property
     def aps(self) -> list[str]:
         """AP names; AP i is bit i of a letter."""

@@ -147,7 +147,8 @@ impl PyAutomaton {
     }
 
     /// Whether products take the automaton as is (limit-deterministic generalized Büchi over
-    /// sets `0..k`, one start state); otherwise they need `to_ldgba()`.
+    /// sets `0..k`, one start state, ε-jumps its only choices); otherwise they need
+    /// `to_ldgba()`.
     fn is_product_ready(&self, py: Python<'_>) -> PyResult<bool> {
         let inner = &self.inner;
         detached(py, "is_product_ready", || aut::is_product_ready(inner))

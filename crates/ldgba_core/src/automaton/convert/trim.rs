@@ -2,8 +2,8 @@
 //! that are unreachable or cannot reach an accepting cycle, merge parallel edges.
 //!
 //! The translator's reductions (`translate/reduce.rs`) work on its BDD-guarded working
-//! automaton with a deterministic initial part; the conversion's initial part may be
-//! nondeterministic, so only these structure-only reductions are applied here.
+//! automaton during translation; conversions get these structure-only reductions and the
+//! bisimulation quotient of `bisim.rs`.
 
 use crate::automaton::model::{Automaton, Edge, State};
 use crate::automaton::sccs;
