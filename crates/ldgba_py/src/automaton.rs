@@ -147,7 +147,8 @@ impl PyAutomaton {
     }
 
     /// Whether products take the automaton as is (limit-deterministic generalized Büchi over
-    /// sets `0..k`, one start state); otherwise they need `to_ldgba()`.
+    /// sets `0..k`, one start state, ε-jumps its only choices); otherwise they need
+    /// `to_ldgba()`.
     fn is_product_ready(&self, py: Python<'_>) -> PyResult<bool> {
         let inner = &self.inner;
         detached(py, "is_product_ready", || aut::is_product_ready(inner))
@@ -216,7 +217,8 @@ impl PyAutomaton {
         })
     }
 
-    /// HOA v1 text; `epsilon="keep"` writes ε-jumps as edges on the reserved AP `epsilon`.
+    /// HOA v1 text; `epsilon="keep"` writes ε-jumps as edges on a reserved AP (`epsilon`, named
+    /// by the header item `ldgba-epsilon:`), and both modes read back into the same language.
     #[pyo3(signature = (epsilon="fold"))]
     fn to_hoa(&self, py: Python<'_>, epsilon: &str) -> PyResult<String> {
         let mode = epsilon_mode(epsilon)?;
