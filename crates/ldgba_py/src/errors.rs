@@ -262,6 +262,7 @@ impl From<CoreError> for PyErr {
             CoreError::Product(CoreProductError::Hard(CoreHardError::Translate(t))) => {
                 CoreError::Translate(t).into()
             }
+            CoreError::Product(CoreProductError::Convert(c)) => CoreError::Convert(c).into(),
             CoreError::Product(p) => ProductError::new_err(p.to_string()),
             CoreError::PolicyFile(f) => {
                 let path = match &f {

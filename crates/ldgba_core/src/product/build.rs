@@ -38,6 +38,9 @@ pub enum ProductError {
     /// The hard task cannot be monitored.
     #[error(transparent)]
     Hard(#[from] HardError),
+    /// The automaton could not be converted to an LDGBA the product can read.
+    #[error(transparent)]
+    Convert(#[from] crate::automaton::ConvertError),
     /// The product's tables do not fit in the memory limit.
     #[error(transparent)]
     Memory(#[from] crate::learn::MemoryError),
@@ -166,6 +169,9 @@ pub struct Product {
     pub label_aps: Vec<Vec<String>>,
 }
 
+/// Cap on the states of the LDGBA an automaton is converted to when a product is built.
+pub const CONVERT_MAX_STATES: usize = 100_000;
+
 /// Default cap on state-action pairs (about 1 GiB of f64 Q-values).
 pub const DEFAULT_MAX_PAIRS: u64 = 1 << 27;
 
@@ -198,6 +204,16 @@ impl Product {
             .clone()
             .normalized()
             .map_err(|e| ProductError::Mdp(e.to_string()))?;
+        // Never silently wrong: every mode but the Rabin baseline reads an LDGBA the product
+        // can follow without guessing a letter choice; anything else is converted first
+        // (automaton/convert, docs/translator.md). An automaton that already is one is kept.
+        let converted;
+        let aut = if mode == ProductMode::Rabin {
+            aut
+        } else {
+            converted = crate::automaton::for_product(aut, CONVERT_MAX_STATES)?;
+            &*converted
+        };
         let acceptance = ProductAcceptance::of(aut, mode)?;
         let q0 = single_start(aut)?;
         let arrays = MdpArrays::of(mdp);

@@ -10,7 +10,9 @@ mod stages;
 mod step;
 
 pub use acceptance::{ProductAcceptance, MAX_FRONTIER_SETS};
-pub use build::{HardSpec, Product, ProductError, StateParts, Step, DEFAULT_MAX_PAIRS};
+pub use build::{
+    HardSpec, Product, ProductError, StateParts, Step, CONVERT_MAX_STATES, DEFAULT_MAX_PAIRS,
+};
 pub use config::{ProductMode, RewardConfig, RewardMode};
 pub use frontier::advance as advance_frontier;
 pub use hard::{
