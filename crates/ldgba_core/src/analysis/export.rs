@@ -1,185 +1,27 @@
 //! Export to Storm's explicit DRN format and to the PRISM language (SPEC §8), so that
-//! max Pr(φ) and the products can be cross-checked with Storm.
-//!
-//! Our labels are probabilistic and resampled at every visit, which neither format has. So
-//! the exported state space is the (state, label) pairs: entering s' draws its label l' as
-//! part of the transition, and the AP labels of (s', l') are those of l'. Storm then reads
-//! the label of the current state exactly as our product does. When the start state has
-//! several labels, an extra start state draws the first label; a formula must then be
-//! checked as `X φ` from it ([`Export::pseudo_start`] says so).
-//!
-//! Label and action names are made identifiers (Storm's property parser takes nothing
-//! else); [`Export::labels`] maps each AP to its exported name.
+//! max Pr(φ) and the products can be cross-checked with Storm. The MDP export and both
+//! writers live with the other model formats in [`crate::mdp::io`]; this file adds the
+//! product exports and keeps the analysis-side names of the MDP export.
 
 use super::error::AnalysisError;
 use super::explicit::{ExplicitModel, ModelKind};
-use super::export_format::{
-    absent_labels, identifiers, reachable_first, write_drn, write_prism, Flat, FlatChoice,
-    ACTION_RESERVED,
-};
+use crate::mdp::io::flat::{identifiers, reachable_first, Flat, FlatChoice, ACTION_RESERVED};
+use crate::mdp::io::write::{write_drn, write_prism};
+pub use crate::mdp::io::Export;
 use crate::mdp::Mdp;
 use crate::product::{ActionKind, Product};
 
-/// An exported model.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Export {
-    /// The file contents.
-    pub text: String,
-    /// Whether an extra start state was added (check `X φ` instead of `φ`).
-    pub pseudo_start: bool,
-    /// `(AP, exported label name)` for every AP.
-    pub labels: Vec<(String, String)>,
-    /// What each exported state (in DRN order) stands for: the (state, label) index `sl`
-    /// of the product's numbering for an MDP export, the explicit state for a product
-    /// export; `None` for the extra start state.
-    pub origin: Vec<Option<u32>>,
-    /// Exported label names no exported state carries. The DRN format has no label
-    /// declarations, so Storm does not know these: a property must say `false` for them.
-    /// (The PRISM export declares them as `false`.)
-    pub absent: Vec<String>,
-}
-
-/// The (state, label) space of an MDP: index of each pair, and each pair's label bitmask.
-struct LabelSpace {
-    first: Vec<u32>,
-    dist: Vec<Vec<(u64, f64)>>,
-}
-
-impl LabelSpace {
-    fn new(mdp: &Mdp) -> LabelSpace {
-        let mut first = vec![0u32];
-        let dist: Vec<Vec<(u64, f64)>> = mdp
-            .labels
-            .iter()
-            .map(|d| {
-                if d.is_empty() {
-                    vec![(0, 1.0)]
-                } else {
-                    d.clone()
-                }
-            })
-            .collect();
-        for d in &dist {
-            first.push(first.last().copied().unwrap_or(0) + d.len() as u32);
-        }
-        LabelSpace { first, dist }
-    }
-
-    fn len(&self) -> u32 {
-        self.first.last().copied().unwrap_or(0)
-    }
-}
-
-/// The MDP with labels folded into the state, in DRN.
+/// The MDP with labels folded into the state, in DRN (see [`Mdp::export_drn`]).
 pub fn mdp_to_drn(mdp: &Mdp) -> Result<Export, AnalysisError> {
-    let (flat, ex) = flatten_mdp(mdp)?;
-    Ok(Export {
-        text: write_drn(&flat),
-        ..ex
-    })
+    mdp.export_drn()
+        .map_err(|e| AnalysisError::Mdp(e.to_string()))
 }
 
-/// The MDP with labels folded into the state, in the PRISM language.
+/// The MDP with labels folded into the state, in the PRISM language (see
+/// [`Mdp::export_prism`]).
 pub fn mdp_to_prism(mdp: &Mdp) -> Result<Export, AnalysisError> {
-    let (flat, ex) = flatten_mdp(mdp)?;
-    Ok(Export {
-        text: write_prism(&flat),
-        ..ex
-    })
-}
-
-fn flatten_mdp(mdp: &Mdp) -> Result<(Flat, Export), AnalysisError> {
-    let mdp = mdp
-        .clone()
-        .normalized()
-        .map_err(|e| AnalysisError::Mdp(e.to_string()))?;
-    let space = LabelSpace::new(&mdp);
-    let ap_names = identifiers(&mdp.aps, "ap_", &["init", "deadlock"]);
-    let act_names = identifiers(&mdp.action_names, "a_", ACTION_RESERVED);
-    let s0 = mdp.initial as usize;
-    let pseudo = space.dist[s0].len() > 1;
-    let max_label = space.dist.iter().map(|d| d.len()).max().unwrap_or(1) as u32;
-    let mut flat = Flat {
-        states: Vec::new(),
-        initial: if pseudo { space.len() } else { space.first[s0] },
-        reward_names: Vec::new(),
-        vars: vec![
-            ("s".into(), mdp.num_states() as u32 - u32::from(!pseudo)),
-            ("l".into(), max_label - 1),
-        ],
-        values: Vec::new(),
-        origin: Vec::new(),
-        all_labels: ap_names.clone(),
-        comment: format!(
-            "labeled MDP: a state is (MDP state s, index l of its current label); {}",
-            if pseudo {
-                "the last state draws the start state's label: check X phi from it"
-            } else {
-                "the start state has a single label"
-            }
-        ),
-    };
-    // Entering s' draws its label: one successor per (s', l').
-    let draw = |succ: &mut Vec<(u32, f64)>, s2: usize, p: f64| {
-        for (j, &(_, pl)) in space.dist[s2].iter().enumerate() {
-            if p * pl > 0.0 {
-                succ.push((space.first[s2] + j as u32, p * pl));
-            }
-        }
-    };
-    for s in 0..mdp.num_states() {
-        for (l, &(bits, _)) in space.dist[s].iter().enumerate() {
-            let labels = (0..mdp.aps.len())
-                .filter(|&i| bits >> i & 1 == 1)
-                .map(|i| ap_names[i].clone())
-                .collect();
-            let choices = mdp.choices[s]
-                .iter()
-                .map(|c| {
-                    let mut succ = Vec::new();
-                    for t in &c.transitions {
-                        draw(&mut succ, t.next as usize, t.prob);
-                    }
-                    FlatChoice {
-                        name: act_names[c.action as usize].clone(),
-                        rewards: vec![],
-                        succ,
-                    }
-                })
-                .collect();
-            flat.states.push((labels, choices));
-            flat.values.push(vec![s as u32, l as u32]);
-            flat.origin.push(Some(space.first[s] + l as u32));
-        }
-    }
-    if pseudo {
-        let mut succ = Vec::new();
-        draw(&mut succ, s0, 1.0);
-        flat.states.push((
-            vec![],
-            vec![FlatChoice {
-                name: "start".into(),
-                rewards: vec![],
-                succ,
-            }],
-        ));
-        flat.values.push(vec![mdp.num_states() as u32, 0]);
-        flat.origin.push(None);
-    }
-    let flat = reachable_first(flat);
-    let labels = mdp.aps.iter().cloned().zip(ap_names).collect();
-    let origin = flat.origin.clone();
-    let absent = absent_labels(&flat);
-    Ok((
-        flat,
-        Export {
-            text: String::new(),
-            pseudo_start: pseudo,
-            labels,
-            origin,
-            absent,
-        },
-    ))
+    mdp.export_prism()
+        .map_err(|e| AnalysisError::Mdp(e.to_string()))
 }
 
 /// An enumerated product (engine or LDGBA product) in DRN, with the training reward and
@@ -294,18 +136,8 @@ fn flatten_product(p: &Product, m: &ExplicitModel) -> (Flat, Export) {
     }
     let flat = reachable_first(flat);
     let labels = p.mdp.aps.iter().cloned().zip(ap_names).collect();
-    let origin = flat.origin.clone();
-    let absent = absent_labels(&flat);
-    (
-        flat,
-        Export {
-            text: String::new(),
-            pseudo_start: pseudo,
-            labels,
-            origin,
-            absent,
-        },
-    )
+    let ex = Export::of(&flat, pseudo, labels);
+    (flat, ex)
 }
 
 #[cfg(test)]

@@ -7,7 +7,6 @@ mod error;
 mod evaluate;
 mod explicit;
 mod export;
-mod export_format;
 mod feasibility;
 mod guidance;
 mod mec;

@@ -133,6 +133,43 @@ pub enum MdpError {
         /// 1-based column (0 if unknown).
         column: usize,
     },
+    /// An explicit model file (DRN, PRISM `.tra`/`.lab`/`.sta`) is malformed.
+    #[error("{format} error at line {line}, column {column}: {message}")]
+    Syntax {
+        /// Which file kind: `DRN`, `PRISM .tra`, `PRISM .lab` or `PRISM .sta`.
+        format: &'static str,
+        /// What is wrong.
+        message: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column (of the offending token).
+        column: usize,
+    },
+    /// A well-formed model file describes something ldgba-rl cannot take (a CTMC, a
+    /// parametric model, several initial states, ...); the message says what to do.
+    #[error("{format} model not supported: {message}")]
+    Unsupported {
+        /// Which file kind, as in [`MdpError::Syntax`].
+        format: &'static str,
+        /// What is not supported and what to do instead.
+        message: String,
+    },
+    /// A model file has more labels than an MDP can hold as APs.
+    #[error(
+        "the model has more than {limit} labels ('{label}' at line {line} of the {format} \
+         file is one too many); keep only the labels the formula uses (Python: labels=[...], \
+         CLI: --labels a,b)"
+    )]
+    TooManyLabels {
+        /// Which file kind, as in [`MdpError::Syntax`].
+        format: &'static str,
+        /// The first label beyond the limit.
+        label: String,
+        /// Its line.
+        line: usize,
+        /// [`MAX_APS`].
+        limit: usize,
+    },
     /// The ASCII map is malformed.
     #[error("map error at row {row}, column {column}: {message}")]
     Map {

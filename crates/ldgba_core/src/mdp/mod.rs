@@ -1,6 +1,7 @@
-//! Probabilistic labeled MDPs: model, validation, JSON, grid-world and region-graph builders.
+//! Probabilistic labeled MDPs: model, validation, the file formats (JSON, DRN, PRISM explicit
+//! files, PRISM-language export) and the grid-world and region-graph builders.
 //!
-//! Everything here reads user input (JSON files, maps, scenario parameters), so nothing may
+//! Everything here reads user input (model files, maps, scenario parameters), so nothing may
 //! panic on it: the lints below are denied for the whole module, tests excepted.
 #![deny(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
@@ -8,7 +9,7 @@ mod benchmarks;
 mod error;
 mod grid;
 mod grid_world;
-mod json;
+pub mod io;
 mod model;
 mod office;
 mod validate;
@@ -17,5 +18,6 @@ pub use benchmarks::{lcrl_bench_grid, paper_case1, LCRL_BENCH_TASK, PAPER_CASE1_
 pub use error::{MdpError, MAX_APS, MAX_STATES, MAX_UNCERTAIN_APS, SUM_TOLERANCE};
 pub use grid::GridMap;
 pub use grid_world::{csrl_grid, slippery_lcrl, unicycle};
+pub use io::{read_drn, read_explicit, Export, ReadOptions};
 pub use model::{Choice, Mdp, Transition};
 pub use office::{office_case, region_graph};

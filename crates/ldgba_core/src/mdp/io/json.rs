@@ -16,9 +16,9 @@ use std::fmt::Write as _;
 
 use serde::Deserialize;
 
-use super::error::{MdpError, MAX_APS, MAX_STATES};
-use super::model::{Choice, Mdp, Transition};
-use super::validate::len_u64;
+use crate::mdp::error::{MdpError, MAX_APS, MAX_STATES};
+use crate::mdp::model::{Choice, Mdp, Transition};
+use crate::mdp::validate::len_u64;
 
 /// The document as written; indices stay `u64` until checked against `num_states`.
 #[derive(Deserialize)]

@@ -1,0 +1,354 @@
+//! What the explicit readers (DRN, PRISM `.tra`/`.lab`) share: the [`ReadOptions`], the
+//! position of a token in a line, number parsing, and an incremental [`Builder`] of the MDP
+//! that names labels and actions by one rule:
+//!
+//! - every label becomes an AP of the same name (`init` and `deadlock` too), unless
+//!   [`ReadOptions::labels`] keeps only some; `init` also marks the start state;
+//! - a choice takes its action label as the action name; an unlabeled choice (`__NOLABEL__`
+//!   in DRN, no action column in `.tra`) is named `c<k>`, `k` its index in the state;
+//! - a name already used by an earlier choice of the same state becomes `<name>#<k>`.
+
+use std::collections::{HashMap, HashSet};
+use std::io::BufRead;
+
+use crate::mdp::error::{MdpError, MAX_APS, MAX_STATES};
+use crate::mdp::model::{Choice, Mdp, Transition};
+
+/// Options of the explicit-model readers.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// Keep only these labels as APs (`None`: every label). `init` still marks the start
+    /// state when it is not kept. Use it for models with more than 64 labels.
+    pub labels: Option<Vec<String>>,
+}
+
+/// Where a reader is: file kind and 1-based line, for error messages.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Pos {
+    /// File kind, e.g. `DRN`.
+    pub format: &'static str,
+    /// 1-based line.
+    pub line: usize,
+}
+
+impl Pos {
+    /// A syntax error at byte offset `offset` of the current line.
+    pub fn err(&self, offset: usize, message: impl Into<String>) -> MdpError {
+        MdpError::Syntax {
+            format: self.format,
+            message: message.into(),
+            line: self.line,
+            column: offset.saturating_add(1),
+        }
+    }
+
+    /// An unsupported-model error.
+    pub fn unsupported(&self, message: impl Into<String>) -> MdpError {
+        MdpError::Unsupported {
+            format: self.format,
+            message: message.into(),
+        }
+    }
+}
+
+/// Lines of a reader with their 1-based numbers; I/O and UTF-8 errors name the line.
+pub(crate) struct Lines<R> {
+    reader: R,
+    buf: String,
+    /// File kind, e.g. `DRN`.
+    pub format: &'static str,
+    /// Number of the line last returned.
+    pub line: usize,
+}
+
+impl<R: BufRead> Lines<R> {
+    /// Lines of `reader`, a file of kind `format`.
+    pub fn new(reader: R, format: &'static str) -> Lines<R> {
+        Lines {
+            reader,
+            buf: String::new(),
+            format,
+            line: 0,
+        }
+    }
+
+    /// The next line without its line break and its position, or `None` at the end.
+    pub fn next(&mut self) -> Result<Option<(Pos, &str)>, MdpError> {
+        self.buf.clear();
+        self.line += 1;
+        let pos = self.pos();
+        match self.reader.read_line(&mut self.buf) {
+            Ok(0) => Ok(None),
+            Ok(_) => Ok(Some((pos, self.buf.trim_end_matches(['\n', '\r'])))),
+            Err(e) => Err(self.pos().err(0, format!("cannot read the line: {e}"))),
+        }
+    }
+
+    /// The current position.
+    pub fn pos(&self) -> Pos {
+        Pos {
+            format: self.format,
+            line: self.line,
+        }
+    }
+}
+
+/// The whitespace-separated tokens of `line` with their byte offsets.
+pub(crate) fn tokens(line: &str) -> impl Iterator<Item = (usize, &str)> {
+    line.split_ascii_whitespace().map(move |t| {
+        // `t` is a sub-slice of `line`, so the pointer difference is its offset.
+        let offset = (t.as_ptr() as usize).saturating_sub(line.as_ptr() as usize);
+        (offset, t)
+    })
+}
+
+/// Byte offset of the sub-slice `part` in `line`.
+pub(crate) fn offset_in(line: &str, part: &str) -> usize {
+    (part.as_ptr() as usize).saturating_sub(line.as_ptr() as usize)
+}
+
+/// A non-negative integer token.
+pub(crate) fn parse_index(pos: &Pos, offset: usize, t: &str, what: &str) -> Result<u64, MdpError> {
+    t.parse::<u64>().map_err(|_| {
+        pos.err(
+            offset,
+            format!("expected {what} (a non-negative integer), found '{t}'"),
+        )
+    })
+}
+
+/// A probability: a decimal number or a fraction `p/q` (Storm's exact exports).
+pub(crate) fn parse_prob(pos: &Pos, offset: usize, t: &str) -> Result<f64, MdpError> {
+    let bad = || pos.err(offset, format!("expected a probability, found '{t}'"));
+    let value = match t.split_once('/') {
+        Some((p, q)) => {
+            let p: f64 = p.parse().map_err(|_| bad())?;
+            let q: f64 = q.parse().map_err(|_| bad())?;
+            p / q
+        }
+        None => t.parse::<f64>().map_err(|_| bad())?,
+    };
+    if value.is_finite() && (0.0..=1.0).contains(&value) {
+        Ok(value)
+    } else {
+        Err(pos.err(offset, format!("probability {t} is not a number in [0, 1]")))
+    }
+}
+
+/// A checked number of states.
+pub(crate) fn num_states(pos: &Pos, offset: usize, n: u64) -> Result<usize, MdpError> {
+    match usize::try_from(n) {
+        Ok(n) if n <= MAX_STATES => Ok(n),
+        _ => Err(pos.err(
+            offset,
+            format!("{n} states is more than the limit of {MAX_STATES}"),
+        )),
+    }
+}
+
+/// The MDP under construction.
+pub(crate) struct Builder {
+    keep: Option<HashSet<String>>,
+    /// Label name → AP bit (`None`: the label is not kept).
+    label_bit: HashMap<String, Option<u32>>,
+    aps: Vec<String>,
+    actions: Vec<String>,
+    action_index: HashMap<String, u32>,
+    /// Per action, 1 + the last state that used it (duplicate detection in O(1)).
+    last_used: Vec<usize>,
+    /// Per state: its choices, label bits and name (`None`: `s<i>`).
+    pub choices: Vec<Vec<Choice>>,
+    labels: Vec<u64>,
+    names: Vec<Option<String>>,
+    initial: Vec<u32>,
+}
+
+impl Builder {
+    /// An empty builder; `expected` states are announced (capacity is capped, not trusted).
+    pub fn new(opts: &ReadOptions, expected: usize) -> Builder {
+        let cap = expected.min(1 << 20);
+        Builder {
+            keep: opts.labels.as_ref().map(|l| l.iter().cloned().collect()),
+            label_bit: HashMap::new(),
+            aps: Vec::new(),
+            actions: Vec::new(),
+            action_index: HashMap::new(),
+            last_used: Vec::new(),
+            choices: Vec::with_capacity(cap),
+            labels: Vec::with_capacity(cap),
+            names: Vec::with_capacity(cap),
+            initial: Vec::new(),
+        }
+    }
+
+    /// Number of states so far.
+    pub fn len(&self) -> usize {
+        self.choices.len()
+    }
+
+    /// Append a state.
+    pub fn add_state(&mut self) {
+        self.choices.push(Vec::new());
+        self.labels.push(0);
+        self.names.push(None);
+    }
+
+    /// Make sure states `0..n` exist.
+    pub fn grow_to(&mut self, n: usize) {
+        while self.len() < n {
+            self.add_state();
+        }
+    }
+
+    /// Declare a label (so it becomes an AP even if no state carries it).
+    pub fn declare_label(&mut self, pos: &Pos, name: &str) -> Result<Option<u32>, MdpError> {
+        if let Some(&bit) = self.label_bit.get(name) {
+            return Ok(bit);
+        }
+        let kept = self.keep.as_ref().is_none_or(|k| k.contains(name));
+        let bit = if kept {
+            if self.aps.len() >= MAX_APS {
+                return Err(MdpError::TooManyLabels {
+                    format: pos.format,
+                    label: name.to_string(),
+                    line: pos.line,
+                    limit: MAX_APS,
+                });
+            }
+            self.aps.push(name.to_string());
+            u32::try_from(self.aps.len() - 1).ok()
+        } else {
+            None
+        };
+        self.label_bit.insert(name.to_string(), bit);
+        Ok(bit)
+    }
+
+    /// Put label `name` on `state` (which must exist).
+    pub fn label(&mut self, pos: &Pos, state: usize, name: &str) -> Result<(), MdpError> {
+        if name == "init" {
+            if let Ok(s) = u32::try_from(state) {
+                self.initial.push(s);
+            }
+        }
+        if let (Some(bit), Some(l)) = (self.declare_label(pos, name)?, self.labels.get_mut(state)) {
+            *l |= 1u64 << bit;
+        }
+        Ok(())
+    }
+
+    /// Name state `state`.
+    pub fn name_state(&mut self, state: usize, name: String) {
+        if let Some(slot) = self.names.get_mut(state) {
+            *slot = Some(name);
+        }
+    }
+
+    /// Open a new choice of `state` with action label `label` (`None`: unlabeled), named by
+    /// the rule of the module doc; returns its index in the state.
+    pub fn add_choice(
+        &mut self,
+        pos: &Pos,
+        offset: usize,
+        state: usize,
+        label: Option<&str>,
+    ) -> Result<usize, MdpError> {
+        let k = self.choices.get(state).map_or(0, Vec::len);
+        let base = label.map_or_else(|| format!("c{k}"), str::to_string);
+        let mut action = self.action_id(&base);
+        if self.used_in(action, state) {
+            action = self.action_id(&format!("{base}#{k}"));
+            if self.used_in(action, state) {
+                return Err(pos.err(
+                    offset,
+                    format!("action '{base}#{k}' occurs twice in state {state}"),
+                ));
+            }
+        }
+        if let Some(slot) = usize::try_from(action)
+            .ok()
+            .and_then(|a| self.last_used.get_mut(a))
+        {
+            *slot = state.saturating_add(1);
+        }
+        let Some(list) = self.choices.get_mut(state) else {
+            return Err(pos.err(offset, format!("state {state} does not exist")));
+        };
+        list.push(Choice {
+            action,
+            transitions: Vec::new(),
+        });
+        Ok(k)
+    }
+
+    fn used_in(&self, action: u32, state: usize) -> bool {
+        usize::try_from(action)
+            .ok()
+            .and_then(|a| self.last_used.get(a))
+            .is_some_and(|&s| s == state.saturating_add(1))
+    }
+
+    fn action_id(&mut self, name: &str) -> u32 {
+        if let Some(&a) = self.action_index.get(name) {
+            return a;
+        }
+        let a = u32::try_from(self.actions.len()).unwrap_or(u32::MAX);
+        self.actions.push(name.to_string());
+        self.action_index.insert(name.to_string(), a);
+        self.last_used.push(0);
+        a
+    }
+
+    /// Add a transition to choice `k` of `state`.
+    pub fn add_transition(&mut self, state: usize, k: usize, next: u32, prob: f64) {
+        if let Some(c) = self.choices.get_mut(state).and_then(|l| l.get_mut(k)) {
+            c.transitions.push(Transition { next, prob });
+        }
+    }
+
+    /// The normalized, validated MDP; `format` names the file kind in errors.
+    pub fn finish(self, format: &'static str) -> Result<Mdp, MdpError> {
+        let unsupported = |message: String| MdpError::Unsupported { format, message };
+        let initial = match self.initial.as_slice() {
+            [s] => *s,
+            [] => {
+                return Err(unsupported(
+                    "no state has the label 'init'; mark the start state with it".into(),
+                ))
+            }
+            many => {
+                let shown: Vec<String> = many.iter().take(5).map(u32::to_string).collect();
+                return Err(unsupported(format!(
+                    "{} initial states ({}{}); ldgba-rl needs one: add a start state with one \
+                     action that moves to them with the probabilities you want",
+                    many.len(),
+                    shown.join(", "),
+                    if many.len() > 5 { ", ..." } else { "" }
+                )));
+            }
+        };
+        let state_names = unique_names(self.names);
+        Mdp {
+            aps: self.aps,
+            state_names,
+            action_names: self.actions,
+            choices: self.choices,
+            labels: self.labels.into_iter().map(|l| vec![(l, 1.0)]).collect(),
+            initial,
+        }
+        .normalized()
+    }
+}
+
+/// The given names if every state has one and they are distinct, else `s0`, `s1`, ...
+fn unique_names(names: Vec<Option<String>>) -> Vec<String> {
+    let mut seen = HashSet::with_capacity(names.len());
+    let all_unique = names
+        .iter()
+        .all(|n| n.as_deref().is_some_and(|n| seen.insert(n)));
+    if all_unique {
+        names.into_iter().flatten().collect()
+    } else {
+        (0..names.len()).map(|i| format!("s{i}")).collect()
+    }
+}

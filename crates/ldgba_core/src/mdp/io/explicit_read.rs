@@ -1,0 +1,290 @@
+//! Streaming readers of PRISM's explicit model files (PRISM manual, "Explicit model files"):
+//!
+//! - `.tra`: a header `states choices transitions` (MDP) or `states transitions` (DTMC),
+//!   then one transition per line, `s c s' p [action]` (MDP) or `s s' p [action]` (DTMC);
+//! - `.lab`: a header `0="init" 1="deadlock" 2="goal" ...`, then `s: i j ...` per state
+//!   with labels;
+//! - `.sta` (optional): a header `(x,y)`, then `s:(1,2)`; state `s` is named `x=1,y=2`.
+//!
+//! Transitions may come in any state order; the choices of a state are numbered from 0 in
+//! the order they first appear. Naming follows [`super::build`]; every declared label is an
+//! AP, whether a state carries it or not. The header counts must match the lines.
+
+use std::io::BufRead;
+
+use super::build::{num_states, parse_index, parse_prob, tokens, Builder, Lines, Pos, ReadOptions};
+use crate::mdp::error::MdpError;
+use crate::mdp::model::Mdp;
+
+const TRA: &str = "PRISM .tra";
+const LAB: &str = "PRISM .lab";
+const STA: &str = "PRISM .sta";
+
+impl Mdp {
+    /// Read an MDP from the texts of PRISM's `.tra`, `.lab` and optional `.sta` files.
+    pub fn from_explicit(tra: &str, lab: &str, sta: Option<&str>) -> Result<Mdp, MdpError> {
+        read_explicit(
+            tra.as_bytes(),
+            lab.as_bytes(),
+            sta.map(str::as_bytes),
+            &ReadOptions::default(),
+        )
+    }
+}
+
+/// Read an MDP from PRISM's explicit files, line by line.
+pub fn read_explicit<T: BufRead, L: BufRead, S: BufRead>(
+    tra: T,
+    lab: L,
+    sta: Option<S>,
+    opts: &ReadOptions,
+) -> Result<Mdp, MdpError> {
+    let mut b = read_tra(Lines::new(tra, TRA), opts)?;
+    read_lab(Lines::new(lab, LAB), &mut b)?;
+    if let Some(sta) = sta {
+        read_sta(Lines::new(sta, STA), &mut b)?;
+    }
+    b.finish(TRA)
+}
+
+/// The tokens of a line with their byte offsets.
+type Tokens = Vec<(usize, String)>;
+
+/// The next non-blank line's tokens, or `None` at the end.
+fn next_tokens<R: BufRead>(lines: &mut Lines<R>) -> Result<Option<(Pos, Tokens)>, MdpError> {
+    while let Some((pos, line)) = lines.next()? {
+        let toks: Vec<(usize, String)> = tokens(line).map(|(o, t)| (o, t.to_string())).collect();
+        if !toks.is_empty() {
+            return Ok(Some((pos, toks)));
+        }
+    }
+    Ok(None)
+}
+
+/// The numbers of a header line.
+fn header_counts(pos: &Pos, toks: &[(usize, String)]) -> Result<Vec<u64>, MdpError> {
+    toks.iter()
+        .map(|(o, t)| parse_index(pos, *o, t, "a count"))
+        .collect()
+}
+
+fn read_tra<T: BufRead>(mut lines: Lines<T>, opts: &ReadOptions) -> Result<Builder, MdpError> {
+    let Some((pos, head)) = next_tokens(&mut lines)? else {
+        return Err(lines.pos().err(
+            0,
+            "empty file: expected the header 'states choices transitions'",
+        ));
+    };
+    let counts = header_counts(&pos, &head)?;
+    let (n, choices, transitions, mdp) = match counts.as_slice() {
+        [n, c, t] => (*n, Some(*c), *t, true),
+        [n, t] => (*n, None, *t, false),
+        _ => return Err(pos.err(
+            0,
+            "expected the header 'states choices transitions' (MDP) or 'states transitions' (DTMC)",
+        )),
+    };
+    let n = num_states(&pos, 0, n)?;
+    let mut b = Builder::new(opts, n);
+    let (mut seen_t, mut seen_c) = (0u64, 0u64);
+    while let Some((pos, toks)) = next_tokens(&mut lines)? {
+        let want = if mdp { 4 } else { 3 };
+        if toks.len() != want && toks.len() != want + 1 {
+            let o = toks
+                .get(want.min(toks.len().saturating_sub(1)))
+                .map_or(0, |t| t.0);
+            let shape = if mdp {
+                "s c s' p [action]"
+            } else {
+                "s s' p [action]"
+            };
+            return Err(pos.err(
+                o,
+                format!("expected '{shape}', found {} fields", toks.len()),
+            ));
+        }
+        let field = |i: usize| toks.get(i).map_or((0, ""), |(o, t)| (*o, t.as_str()));
+        let state = |i: usize| -> Result<usize, MdpError> {
+            let (o, t) = field(i);
+            let s = parse_index(&pos, o, t, "a state")?;
+            match usize::try_from(s) {
+                Ok(s) if s < n => Ok(s),
+                _ => Err(pos.err(
+                    o,
+                    format!("state {s} is out of range: the header says {n} states"),
+                )),
+            }
+        };
+        let s = state(0)?;
+        let (c, rest) = if mdp { (Some(field(1)), 2) } else { (None, 1) };
+        let next = state(rest)?;
+        let (po, pt) = field(rest + 1);
+        let p = parse_prob(&pos, po, pt)?;
+        let action = toks.get(rest + 2).map(|(o, t)| (*o, t.as_str()));
+        b.grow_to(s + 1);
+        let have = b.choices.get(s).map_or(0, Vec::len);
+        let k = match c {
+            Some((o, t)) => {
+                usize::try_from(parse_index(&pos, o, t, "a choice index")?).unwrap_or(usize::MAX)
+            }
+            None => 0,
+        };
+        if k == have {
+            b.add_choice(&pos, action.map_or(0, |a| a.0), s, action.map(|a| a.1))?;
+            seen_c += 1;
+        } else if k > have {
+            let o = c.map_or(0, |c| c.0);
+            return Err(pos.err(
+                o,
+                format!("choice {k} of state {s} comes before its choice {have}"),
+            ));
+        }
+        b.add_transition(s, k, u32::try_from(next).unwrap_or(u32::MAX), p);
+        seen_t += 1;
+    }
+    let pos = lines.pos();
+    if seen_t != transitions {
+        return Err(pos.err(
+            0,
+            format!("the header says {transitions} transitions, the file has {seen_t}"),
+        ));
+    }
+    if let Some(c) = choices.filter(|&c| c != seen_c) {
+        return Err(pos.err(
+            0,
+            format!("the header says {c} choices, the file has {seen_c}"),
+        ));
+    }
+    b.grow_to(n);
+    Ok(b)
+}
+
+fn read_lab<L: BufRead>(mut lines: Lines<L>, b: &mut Builder) -> Result<(), MdpError> {
+    let Some((pos, head)) = next_tokens(&mut lines)? else {
+        return Err(lines.pos().err(
+            0,
+            "empty file: expected the header 0=\"init\" 1=\"deadlock\" ...",
+        ));
+    };
+    let mut names: Vec<Option<String>> = Vec::new();
+    for (o, t) in &head {
+        let parsed = t.split_once('=').and_then(|(i, name)| {
+            let name = name.strip_prefix('"')?.strip_suffix('"')?;
+            Some((i.parse::<usize>().ok()?, name))
+        });
+        let Some((i, name)) = parsed.filter(|(i, name)| !name.is_empty() && *i < 1 << 16) else {
+            return Err(pos.err(*o, format!("expected i=\"name\", found '{t}'")));
+        };
+        if names.len() <= i {
+            names.resize(i + 1, None);
+        }
+        if let Some(slot) = names.get_mut(i) {
+            if slot.is_some() {
+                return Err(pos.err(*o, format!("label index {i} declared twice")));
+            }
+            *slot = Some(name.to_string());
+        }
+        b.declare_label(&pos, name).map_err(|e| at(e, *o))?;
+    }
+    while let Some((pos, toks)) = next_tokens(&mut lines)? {
+        let mut it = toks.iter();
+        let Some((o, first)) = it.next() else {
+            continue;
+        };
+        let Some(s) = first.strip_suffix(':') else {
+            return Err(pos.err(*o, format!("expected 'state:', found '{first}'")));
+        };
+        let s = parse_index(&pos, *o, s, "a state")?;
+        let s = match usize::try_from(s) {
+            Ok(s) if s < b.len() => s,
+            _ => {
+                return Err(pos.err(
+                    *o,
+                    format!(
+                        "state {s} is out of range: the model has {} states",
+                        b.len()
+                    ),
+                ))
+            }
+        };
+        for (o, t) in it {
+            let i = parse_index(&pos, *o, t, "a label index")?;
+            let Some(name) = usize::try_from(i)
+                .ok()
+                .and_then(|i| names.get(i))
+                .cloned()
+                .flatten()
+            else {
+                return Err(pos.err(*o, format!("label index {i} is not declared in the header")));
+            };
+            b.label(&pos, s, &name)?;
+        }
+    }
+    Ok(())
+}
+
+fn read_sta<S: BufRead>(mut lines: Lines<S>, b: &mut Builder) -> Result<(), MdpError> {
+    let Some((pos, head)) = next_tokens(&mut lines)? else {
+        return Err(lines
+            .pos()
+            .err(0, "empty file: expected the header (x,y,...)"));
+    };
+    let joined: String = head.iter().map(|t| t.1.as_str()).collect();
+    let Some(vars) = joined.strip_prefix('(').and_then(|v| v.strip_suffix(')')) else {
+        return Err(pos.err(0, "expected the header (x,y,...)"));
+    };
+    let vars: Vec<String> = vars.split(',').map(str::to_string).collect();
+    while let Some((pos, toks)) = next_tokens(&mut lines)? {
+        let joined: String = toks.iter().map(|t| t.1.as_str()).collect();
+        let parsed = joined.split_once(':').and_then(|(s, v)| {
+            Some((
+                s.parse::<usize>().ok()?,
+                v.strip_prefix('(')?.strip_suffix(')')?,
+            ))
+        });
+        let Some((s, values)) = parsed else {
+            return Err(pos.err(0, "expected 'state:(v1,v2,...)'"));
+        };
+        if s >= b.len() {
+            return Err(pos.err(
+                0,
+                format!(
+                    "state {s} is out of range: the model has {} states",
+                    b.len()
+                ),
+            ));
+        }
+        let values: Vec<&str> = values.split(',').collect();
+        if values.len() != vars.len() {
+            return Err(pos.err(
+                0,
+                format!("{} values for {} variables", values.len(), vars.len()),
+            ));
+        }
+        let name: Vec<String> = vars
+            .iter()
+            .zip(values)
+            .map(|(x, v)| format!("{x}={v}"))
+            .collect();
+        b.name_state(s, name.join(","));
+    }
+    Ok(())
+}
+
+/// An error of the builder with the column of the token.
+fn at(e: MdpError, offset: usize) -> MdpError {
+    match e {
+        MdpError::Syntax {
+            format,
+            message,
+            line,
+            ..
+        } => MdpError::Syntax {
+            format,
+            message,
+            line,
+            column: offset + 1,
+        },
+        other => other,
+    }
+}
