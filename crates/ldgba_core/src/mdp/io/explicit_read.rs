@@ -6,6 +6,9 @@
 //!   with labels;
 //! - `.sta` (optional): a header `(x,y)`, then `s:(1,2)`; state `s` is named `x=1,y=2`.
 //!
+//! Lines starting with `#` are PRISM's optional section headers (`# Transitions (MDP)`) and are
+//! skipped; one naming a CTMC or POMDP is refused.
+//!
 //! Transitions may come in any state order; the choices of a state are numbered from 0 in
 //! the order they first appear. Naming follows [`super::build`]; every declared label is an
 //! AP, whether a state carries it or not. The header counts must match the lines.
@@ -53,6 +56,16 @@ type Tokens = Vec<(usize, String)>;
 /// The next non-blank line's tokens, or `None` at the end.
 fn next_tokens<R: BufRead>(lines: &mut Lines<R>) -> Result<Option<(Pos, Tokens)>, MdpError> {
     while let Some((pos, line)) = lines.next()? {
+        if let Some(comment) = line.trim_start().strip_prefix('#') {
+            // PRISM's optional headers, e.g. `# Transitions (MDP)`.
+            let kind = comment.split_once('(').and_then(|(_, k)| k.split_once(')'));
+            if let Some((kind @ ("CTMC" | "POMDP" | "MA" | "SMG" | "CSG" | "PTA" | "LTS"), _)) =
+                kind
+            {
+                return Err(pos.unsupported(format!("a {kind}: ldgba-rl reads MDPs and DTMCs")));
+            }
+            continue;
+        }
         let toks: Vec<(usize, String)> = tokens(line).map(|(o, t)| (o, t.to_string())).collect();
         if !toks.is_empty() {
             return Ok(Some((pos, toks)));
@@ -79,6 +92,11 @@ fn read_tra<T: BufRead>(mut lines: Lines<T>, opts: &ReadOptions) -> Result<Build
     let (n, choices, transitions, mdp) = match counts.as_slice() {
         [n, c, t] => (*n, Some(*c), *t, true),
         [n, t] => (*n, None, *t, false),
+        [_, _, _, _] => {
+            return Err(
+                pos.unsupported("a POMDP (four header counts): ldgba-rl reads MDPs and DTMCs")
+            )
+        }
         _ => return Err(pos.err(
             0,
             "expected the header 'states choices transitions' (MDP) or 'states transitions' (DTMC)",
@@ -89,6 +107,9 @@ fn read_tra<T: BufRead>(mut lines: Lines<T>, opts: &ReadOptions) -> Result<Build
     let (mut seen_t, mut seen_c) = (0u64, 0u64);
     while let Some((pos, toks)) = next_tokens(&mut lines)? {
         let want = if mdp { 4 } else { 3 };
+        if let Some((o, _)) = toks.iter().find(|t| t.1.contains(':')) {
+            return Err(pos.err(*o, "the row form of .tra files (p:s' pairs) is not supported; export with one transition per line"));
+        }
         if toks.len() != want && toks.len() != want + 1 {
             let o = toks
                 .get(want.min(toks.len().saturating_sub(1)))
