@@ -2,7 +2,7 @@
 //! analysis) may then rely on finite probabilities that sum to 1, indices in range, and at least
 //! one action per state, without re-checking.
 
-use std::collections::HashSet;
+use rustc_hash::FxHashSet;
 
 use super::error::{MdpError, MAX_APS, MAX_STATES, SUM_TOLERANCE};
 use super::model::Mdp;
@@ -15,6 +15,11 @@ impl Mdp {
     pub fn validate(&self) -> Result<(), MdpError> {
         self.check_shape()?;
         self.check_entries()?;
+        self.check_choices_and_labels()
+    }
+
+    /// The checks of [`Mdp::validate`] after the shape and the single entries.
+    fn check_choices_and_labels(&self) -> Result<(), MdpError> {
         let n = self.num_states();
         let num_aps = self.aps.len();
         // Reused across states: a set per state would allocate millions of times on big grids.
@@ -107,7 +112,9 @@ impl Mdp {
         for dist in &mut self.labels {
             merge(dist, |e| e.0, |e| &mut e.1);
         }
-        self.validate()?;
+        // Merging changes neither the shape nor the names: only the entries are checked again.
+        self.check_entries()?;
+        self.check_choices_and_labels()?;
         Ok(self)
     }
 
@@ -167,7 +174,8 @@ impl Mdp {
             ("action", &self.action_names),
             ("state", &self.state_names),
         ] {
-            let mut seen = HashSet::with_capacity(names.len());
+            let mut seen = FxHashSet::default();
+            seen.reserve(names.len());
             if let Some(dup) = names.iter().find(|name| !seen.insert(name.as_str())) {
                 return Err(MdpError::DuplicateName {
                     kind,

@@ -8,7 +8,7 @@
 //!   in DRN, no action column in `.tra`) is named `c<k>`, `k` its index in the state;
 //! - a name already used by an earlier choice of the same state becomes `<name>#<k>`.
 
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 use std::io::BufRead;
 
 use crate::mdp::error::{MdpError, MAX_APS, MAX_STATES};
@@ -169,10 +169,10 @@ impl Builder {
         let cap = expected.min(1 << 20);
         Builder {
             keep: opts.labels.as_ref().map(|l| l.iter().cloned().collect()),
-            label_bit: HashMap::new(),
+            label_bit: HashMap::default(),
             aps: Vec::new(),
             actions: Vec::new(),
-            action_index: HashMap::new(),
+            action_index: HashMap::default(),
             last_used: Vec::new(),
             choices: Vec::with_capacity(cap),
             labels: Vec::with_capacity(cap),
@@ -254,7 +254,10 @@ impl Builder {
         label: Option<&str>,
     ) -> Result<usize, MdpError> {
         let k = self.choices.get(state).map_or(0, Vec::len);
-        let base = label.map_or_else(|| format!("c{k}"), str::to_string);
+        let base = match label {
+            Some(l) => std::borrow::Cow::Borrowed(l),
+            None => std::borrow::Cow::Owned(format!("c{k}")),
+        };
         let mut action = self.action_id(&base);
         if self.used_in(action, state) {
             action = self.action_id(&format!("{base}#{k}"));
@@ -342,7 +345,11 @@ impl Builder {
 
 /// The given names if every state has one and they are distinct, else `s0`, `s1`, ...
 fn unique_names(names: Vec<Option<String>>) -> Vec<String> {
-    let mut seen = HashSet::with_capacity(names.len());
+    if names.iter().any(Option::is_none) {
+        return (0..names.len()).map(|i| format!("s{i}")).collect();
+    }
+    let mut seen = HashSet::default();
+    seen.reserve(names.len());
     let all_unique = names
         .iter()
         .all(|n| n.as_deref().is_some_and(|n| seen.insert(n)));
