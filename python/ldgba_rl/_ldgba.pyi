@@ -50,9 +50,11 @@ class UnknownApError(LdgbaError):
     """The known APs."""
 
 class MdpError(LdgbaError):
-    """An MDP is invalid or its JSON or map is malformed; the message says where.
+    """An MDP is invalid or its file or map is malformed; the message says where.
 
-    JSON errors carry ``line`` and ``column``, map errors ``row`` and ``column``."""
+    JSON errors carry ``line`` and ``column``, map errors ``row`` and ``column``; errors of a
+    model file read by ``from_drn``/``from_explicit`` carry ``path``, ``line`` and ``column``
+    (``line``/``column`` None when the error has no position)."""
 
 class ProductError(LdgbaError):
     """A product cannot be built: unsuitable automaton, invalid MDP, or too large."""
@@ -179,6 +181,31 @@ class MDP:
     @staticmethod
     def from_json(text: str) -> MDP:
         """Read the JSON schema of SPEC §5; raises ``MdpError``."""
+    @staticmethod
+    def from_drn(
+        source: str | os.PathLike[str],
+        labels: Sequence[str] | None = None,
+        declared_labels: Sequence[str] | None = None,
+    ) -> MDP:
+        """Read Storm's DRN (MDP or DTMC) from a path or the text (a str with a line break)."""
+    @staticmethod
+    def from_explicit(
+        tra: str | os.PathLike[str],
+        lab: str | os.PathLike[str],
+        sta: str | os.PathLike[str] | None = None,
+        labels: Sequence[str] | None = None,
+    ) -> MDP:
+        """Read PRISM's explicit ``.tra``/``.lab`` (and optional ``.sta``) files or texts."""
+    @staticmethod
+    def from_prism(
+        path: str | os.PathLike[str], constants: Mapping[str, bool | int | float] | str | None = None
+    ) -> MDP:
+        """Build a PRISM-language MDP or DTMC with Storm (extra ``prism``)."""
+    @staticmethod
+    def from_jani(
+        path: str | os.PathLike[str], constants: Mapping[str, bool | int | float] | str | None = None
+    ) -> MDP:
+        """Build a JANI MDP or DTMC with Storm (extra ``prism``)."""
     @staticmethod
     def unicycle_grid(
         map: str, legend: _Legend, start: Sequence[int], refine: int = 1

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 from typing import Any, TextIO
 
-from ldgba_rl import exact, scenarios
+from ldgba_rl import exact, model_cli, scenarios
 from ldgba_rl._ldgba import MDP, Automaton, Policy
 from ldgba_rl.scenario import Scenario
 
@@ -26,12 +26,14 @@ def add_check(sub: Any) -> None:
         description="Compute max Pr(φ) over all policies on a known MDP (maximal end "
         "components, then interval iteration) and print it as one JSON line.",
     )
-    p.add_argument("model", metavar="MDP.json",
-                   help="an MDP JSON file, or a scenario (TOML file or shipped name)")
+    p.add_argument("model", metavar="MODEL",
+                   help="a model file (.json, .drn, .tra with .lab beside it, .prism/.nm/.pm, "
+                   ".jani), or a scenario (TOML file or shipped name)")
     p.add_argument("formula", nargs="?", metavar="FORMULA",
                    help="the LTL formula, or a .hoa file (default: the scenario's formula)")
     p.add_argument("--hard", metavar="FORMULA",
                    help="a hard safety task too: max Pr of both (default: the scenario's)")
+    model_cli.add_model_options(p)
     p.set_defaults(run=_run_check)
 
 
@@ -56,17 +58,19 @@ def _read(path: Path, what: str) -> str:
         raise AnalysisCliError(f"cannot read {what} {str(path)!r}: not UTF-8 ({e.reason})") from None
 
 
-def _model(name: str) -> tuple[MDP, str | None, str | None]:
+def _model(name: str, args: argparse.Namespace) -> tuple[MDP, str | None, str | None]:
     """The MDP and, for a scenario, its formula and hard task."""
     path = scenarios.find(name)
-    if path.suffix == ".toml":
+    if path.suffix == ".toml" and args.model_format is None:
         sc = Scenario.from_toml(path)
         return sc.mdp(), sc.formula, sc.hard
-    return MDP.from_json(_read(path, "MDP file")), None, None
+    if not path.exists():
+        raise AnalysisCliError(f"cannot read model file {str(path)!r}: no such file")
+    return model_cli.load(path, args), None, None
 
 
 def _run_check(args: argparse.Namespace, out: TextIO) -> int:
-    mdp, default, scenario_hard = _model(args.model)
+    mdp, default, scenario_hard = _model(args.model, args)
     formula = args.formula if args.formula is not None else default
     hard = args.hard if args.hard is not None else scenario_hard
     if formula is None:

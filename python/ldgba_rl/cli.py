@@ -1,4 +1,5 @@
-"""The ``ldgba-rl`` command line: ``translate``, ``train``, ``demo``, ``check`` and ``evaluate``.
+"""The ``ldgba-rl`` command line: ``translate``, ``train``, ``demo``, ``check``, ``evaluate``,
+``convert``, ``reproduce`` and ``bench``.
 
 Every failure the user can cause (bad option, unreadable or malformed file, malformed formula,
 state cap, bad hyper-parameter, occupied run folder) ends with exit code 2 and one line
@@ -15,7 +16,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import NoReturn, TextIO
 
 from ldgba_rl import Automaton, LdgbaError, __version__
-from ldgba_rl import analysis_cli, bench_cli, learn_cli, reproduce_cli
+from ldgba_rl import analysis_cli, bench_cli, learn_cli, model_cli, reproduce_cli
 
 PROG = "ldgba-rl"
 EXIT_USAGE = 2
@@ -97,6 +98,7 @@ def build_parser() -> argparse.ArgumentParser:
     learn_cli.add_demo(sub, _positive_int)
     analysis_cli.add_check(sub)
     analysis_cli.add_evaluate(sub)
+    model_cli.add_convert(sub)
     reproduce_cli.add_reproduce(sub)
     bench_cli.add_bench(sub, _positive_int)
     return parser

@@ -49,7 +49,9 @@ class ScenarioError(LdgbaError):
 
 ScenarioError.__module__ = "ldgba_rl"
 
-MDP_KINDS = ("unicycle", "slippery", "csrl", "region_graph", "office", "json")
+MDP_KINDS = ("unicycle", "slippery", "csrl", "region_graph", "office", "json", "drn", "explicit",
+             "prism", "jani")
+_FILE_KINDS = ("drn", "explicit", "prism", "jani")
 REWARDS = ("multi-discount", "paper")
 MODES = ("relaxed", "standard", "plain")
 
@@ -89,6 +91,12 @@ _LABELS = (
     "a table of {ap = probability} tables",
 )
 
+_CONSTANTS = (
+    lambda v: isinstance(v, str)
+    or (isinstance(v, dict) and all(isinstance(x, (bool, int, float, str)) for x in v.values())),
+    "a table {NAME = value} or a string 'N=4,K=2'",
+)
+
 Rule = tuple[Callable[[Any], bool], str]
 
 _TOP: dict[str, Rule] = {"name": _STR, "description": _STR, "formula": _STR, "hard": _STR,
@@ -102,10 +110,14 @@ _MDP: dict[str, dict[str, Rule]] = {
                      "success": _PROB},
     "office": {"kind": _STR, "doors_closed": _STR_LIST},
     "json": {"kind": _STR, "file": _STR, "text": _STR},
+    **{k: {"kind": _STR, "file": _STR, "labels": _STR_LIST} for k in ("drn", "explicit")},
+    **{k: {"kind": _STR, "file": _STR, "labels": _STR_LIST, "constants": _CONSTANTS}
+       for k in ("prism", "jani")},
 }
 _MDP_REQUIRED = {
     "unicycle": ("map", "start"), "slippery": ("map", "start", "p"), "csrl": ("map", "start", "p"),
     "region_graph": ("regions", "edges", "start"), "office": (), "json": (),
+    **{k: ("file",) for k in _FILE_KINDS},
 }
 _TRAIN: dict[str, Rule] = {
     "episodes": _int_at_least(1), "horizon": _int_at_least(1), "seed": _int_at_least(0),
@@ -220,6 +232,9 @@ class Scenario:
                                     f"mdp.{key}")
         if kind == "json":
             mdp = _inline_json(mdp, source, base, fail)
+        elif kind in _FILE_KINDS and base is not None and not Path(mdp["file"]).is_absolute():
+            # Kept as a path (the file may be large): relative to the scenario file.
+            mdp["file"] = str(base / mdp["file"])
         train_table = dict(data["train"])
         check(train_table, "train", _TRAIN)
         for key in ("episodes", "horizon"):
@@ -266,6 +281,10 @@ class Scenario:
                 return MDP.region_graph(m["regions"], edges, m["start"], m.get("success", 0.9))
             if kind == "office":
                 return MDP.office(m.get("doors_closed", []))
+            if kind in _FILE_KINDS:
+                from ldgba_rl import models
+
+                return models.load_model(m["file"], kind, m.get("constants"), m.get("labels"))
             return MDP.from_json(m["text"])
 
     def automaton(self) -> Automaton:

@@ -209,9 +209,11 @@ fn more_than_64_labels_need_a_filter() {
     );
     let opts = ReadOptions {
         labels: Some(vec!["l5".into(), "l9".into()]),
+        declared: vec!["l9".into(), "never".into()],
     };
     let m = read_drn(text.as_bytes(), &opts).unwrap();
-    assert_eq!(m.aps, ["l5", "l9"]);
+    // Declared labels come first; a declared label outside `labels` is not kept.
+    assert_eq!(m.aps, ["l9", "l5"]);
     assert_eq!(m.initial, 0);
 }
 

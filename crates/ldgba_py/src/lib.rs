@@ -10,6 +10,7 @@ mod env;
 mod errors;
 mod formula;
 mod mdp;
+mod model_files;
 mod policy;
 mod product;
 mod schedule;

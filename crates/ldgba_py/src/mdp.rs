@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyTuple};
 
 use crate::errors::{core_call, MdpError};
+use crate::model_files;
 
 /// A probabilistic labeled MDP (SPEC §5); immutable.
 #[pyclass(frozen, name = "MDP", module = "ldgba_rl")]
@@ -143,6 +144,76 @@ impl PyMdp {
         let text = text.to_owned();
         let inner = core_call(py, "MDP.from_json", move || Mdp::from_json(&text))?;
         Ok(PyMdp { inner })
+    }
+
+    /// Read Storm's DRN format from a path or the text (a `str` with a line break); raises
+    /// `MdpError` naming the file, line and column. `labels` keeps only those labels as
+    /// APs; `declared_labels` become APs even where no state carries them.
+    #[staticmethod]
+    #[pyo3(signature = (source, labels=None, declared_labels=None))]
+    fn from_drn(
+        py: Python<'_>,
+        source: &Bound<'_, PyAny>,
+        labels: Option<Vec<String>>,
+        declared_labels: Option<Vec<String>>,
+    ) -> PyResult<Self> {
+        let src = model_files::Source::extract(source, "source")?;
+        let opts = model_files::options(labels, declared_labels);
+        Ok(PyMdp {
+            inner: model_files::drn(py, &src, opts)?,
+        })
+    }
+
+    /// Read PRISM's explicit `.tra`, `.lab` and optional `.sta` files (paths or texts).
+    #[staticmethod]
+    #[pyo3(signature = (tra, lab, sta=None, labels=None))]
+    fn from_explicit(
+        py: Python<'_>,
+        tra: &Bound<'_, PyAny>,
+        lab: &Bound<'_, PyAny>,
+        sta: Option<&Bound<'_, PyAny>>,
+        labels: Option<Vec<String>>,
+    ) -> PyResult<Self> {
+        let tra = model_files::Source::extract(tra, "tra")?;
+        let lab = model_files::Source::extract(lab, "lab")?;
+        let sta = sta
+            .map(|s| model_files::Source::extract(s, "sta"))
+            .transpose()?;
+        let opts = model_files::options(labels, None);
+        Ok(PyMdp {
+            inner: model_files::explicit(py, &tra, &lab, sta.as_ref(), opts)?,
+        })
+    }
+
+    /// Build a PRISM-language model with Storm (`pip install 'ldgba-rl[prism]'`); see
+    /// `ldgba_rl.models.from_prism`.
+    #[staticmethod]
+    #[pyo3(signature = (path, constants=None))]
+    fn from_prism(
+        py: Python<'_>,
+        path: &Bound<'_, PyAny>,
+        constants: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        let models = py.import("ldgba_rl.models")?;
+        Ok(models
+            .getattr("from_prism")?
+            .call1((path, constants))?
+            .unbind())
+    }
+
+    /// Build a JANI model with Storm; see `ldgba_rl.models.from_jani`.
+    #[staticmethod]
+    #[pyo3(signature = (path, constants=None))]
+    fn from_jani(
+        py: Python<'_>,
+        path: &Bound<'_, PyAny>,
+        constants: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        let models = py.import("ldgba_rl.models")?;
+        Ok(models
+            .getattr("from_jani")?
+            .call1((path, constants))?
+            .unbind())
     }
 
     /// The paper's unicycle robot on an ASCII map; `start` is (row, col[, heading]).

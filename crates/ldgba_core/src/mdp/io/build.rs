@@ -20,6 +20,9 @@ pub struct ReadOptions {
     /// Keep only these labels as APs (`None`: every label). `init` still marks the start
     /// state when it is not kept. Use it for models with more than 64 labels.
     pub labels: Option<Vec<String>>,
+    /// Labels that become APs even when no state carries them (a DRN file lists only the
+    /// labels some state carries; Storm's model knows the others). Declared first, in order.
+    pub declared: Vec<String>,
 }
 
 /// Where a reader is: file kind and 1-based line, for error messages.
@@ -165,9 +168,9 @@ pub(crate) struct Builder {
 
 impl Builder {
     /// An empty builder; `expected` states are announced (capacity is capped, not trusted).
-    pub fn new(opts: &ReadOptions, expected: usize) -> Builder {
+    pub fn new(opts: &ReadOptions, expected: usize) -> Result<Builder, MdpError> {
         let cap = expected.min(1 << 20);
-        Builder {
+        let mut b = Builder {
             keep: opts.labels.as_ref().map(|l| l.iter().cloned().collect()),
             label_bit: HashMap::default(),
             aps: Vec::new(),
@@ -178,7 +181,15 @@ impl Builder {
             labels: Vec::with_capacity(cap),
             names: Vec::with_capacity(cap),
             initial: Vec::new(),
+        };
+        let pos = Pos {
+            format: "label list",
+            line: 0,
+        };
+        for name in &opts.declared {
+            b.declare_label(&pos, name)?;
         }
+        Ok(b)
     }
 
     /// Number of states so far.

@@ -61,7 +61,7 @@ pub fn read_drn<R: BufRead>(reader: R, opts: &ReadOptions) -> Result<Mdp, MdpErr
     let n = header
         .nr_states
         .ok_or_else(|| lines.pos().err(0, "@model before @nr_states"))?;
-    let mut b = Builder::new(opts, n);
+    let mut b = Builder::new(opts, n)?;
     let mut body = Body {
         n,
         dtmc: header.dtmc,

@@ -123,7 +123,7 @@ fn tra_header(pos: &Pos, line: &str) -> Result<(usize, Option<u64>, u64), MdpErr
 
 fn read_tra<T: BufRead>(mut lines: Lines<T>, opts: &ReadOptions) -> Result<Builder, MdpError> {
     let mut header = None;
-    let mut b = Builder::new(opts, 0);
+    let mut b = Builder::new(opts, 0)?;
     let (mut seen_t, mut seen_c) = (0u64, 0u64);
     while let Some((pos, line)) = lines.next()? {
         if skip(&pos, line)? {
@@ -131,7 +131,7 @@ fn read_tra<T: BufRead>(mut lines: Lines<T>, opts: &ReadOptions) -> Result<Build
         }
         let Some((n, choices, _)) = header else {
             let h = tra_header(&pos, line)?;
-            b = Builder::new(opts, h.0);
+            b = Builder::new(opts, h.0)?;
             header = Some(h);
             continue;
         };

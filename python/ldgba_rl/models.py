@@ -1,0 +1,247 @@
+"""Model files in, whatever their format: our JSON, Storm's DRN and PRISM's explicit files
+(read natively by the core), and the PRISM language and JANI (built by Storm through
+``stormpy``, the optional extra ``prism``, then handed to the core as one DRN file).
+
+:func:`load_model` chooses the reader by the file's extension; :func:`save_model` writes the
+formats ``convert`` offers. Every failure is an :class:`~ldgba_rl.MdpError` whose message
+starts with the file (and line and column where the reader knows them).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any, Literal, Union
+
+from ldgba_rl._ldgba import MDP, MdpError, export_mdp
+
+__all__ = [
+    "FORMATS",
+    "format_of",
+    "from_jani",
+    "from_prism",
+    "load_model",
+    "parse_constants",
+    "save_model",
+]
+
+#: The input formats, as ``load_model(format=...)`` and ``--model-format`` name them.
+FORMATS = ("json", "drn", "explicit", "prism", "jani")
+
+_EXTENSIONS = {
+    ".json": "json",
+    ".drn": "drn",
+    ".tra": "explicit",
+    ".prism": "prism",
+    ".nm": "prism",
+    ".pm": "prism",
+    ".jani": "jani",
+}
+
+#: Constants as ``{"N": 4}`` or ``"N=4,K=2"``.
+Constants = Union[Mapping[str, Union[bool, int, float]], str, None]
+
+_INSTALL = "pip install 'ldgba-rl[prism]'"
+
+
+def format_of(path: str | os.PathLike[str], format: str | None = None) -> str:
+    """The format of ``path``: ``format`` if given, else by extension."""
+    if format is not None:
+        if format not in FORMATS:
+            raise MdpError(f"unknown model format {format!r}; the formats are {', '.join(FORMATS)}")
+        return format
+    suffix = Path(path).suffix.lower()
+    if suffix not in _EXTENSIONS:
+        known = ", ".join(_EXTENSIONS)
+        raise MdpError(f"{os.fspath(path)}: cannot tell the model format from the extension "
+                       f"{suffix or '(none)'!r} (known: {known}); give it with --model-format")
+    return _EXTENSIONS[suffix]
+
+
+def load_model(path: str | os.PathLike[str], format: str | None = None,
+               constants: Constants = None, labels: Sequence[str] | None = None) -> MDP:
+    """Read the model in ``path``; ``format`` overrides the extension (one of :data:`FORMATS`).
+
+    ``constants`` (PRISM and JANI only) gives values to undefined constants; ``labels`` keeps
+    only those labels as APs (for models with more than 64 labels; DRN, explicit, PRISM, JANI).
+    A ``.tra`` file needs its ``.lab`` beside it; a ``.sta`` there names the states.
+    """
+    fmt = format_of(path, format)
+    p = Path(path)
+    if constants and fmt not in ("prism", "jani"):
+        raise MdpError(f"{p}: constants apply to PRISM and JANI models only, not to {fmt}")
+    if fmt == "json":
+        if labels is not None:
+            raise MdpError(f"{p}: a label filter applies to DRN, explicit, PRISM and JANI models")
+        try:
+            return MDP.from_json(p.read_text(encoding="utf-8"))
+        except MdpError as e:
+            raise MdpError(f"{p}: {e}") from None
+        except (OSError, UnicodeDecodeError) as e:
+            raise MdpError(f"cannot read {str(p)!r}: {getattr(e, 'strerror', None) or e}") from None
+    label_list = list(labels) if labels is not None else None
+    if fmt == "drn":
+        return _native(lambda: MDP.from_drn(os.fspath(p), labels=label_list), p)
+    if fmt == "explicit":
+        lab = p.with_suffix(".lab")
+        if not lab.is_file():
+            raise MdpError(f"{p}: PRISM explicit files need the labels file {str(lab)!r} beside it")
+        sta = p.with_suffix(".sta")
+        sta_arg = os.fspath(sta) if sta.is_file() else None
+        return _native(lambda: MDP.from_explicit(os.fspath(p), os.fspath(lab), sta_arg,
+                                                 labels=label_list), p)
+    return _through_storm(p, fmt, constants, label_list)
+
+
+def _native(read: Any, path: Path) -> MDP:
+    try:
+        mdp: MDP = read()
+        return mdp
+    except OSError as e:
+        raise MdpError(str(e)) from None
+
+
+def from_prism(path: str | os.PathLike[str], constants: Constants = None,
+               labels: Sequence[str] | None = None) -> MDP:
+    """Build a PRISM-language MDP or DTMC with Storm (all labels, choice labels)."""
+    return _through_storm(Path(path), "prism", constants, list(labels) if labels else None)
+
+
+def from_jani(path: str | os.PathLike[str], constants: Constants = None,
+              labels: Sequence[str] | None = None) -> MDP:
+    """Build a JANI MDP or DTMC with Storm (all labels, choice labels)."""
+    return _through_storm(Path(path), "jani", constants, list(labels) if labels else None)
+
+
+def parse_constants(constants: Constants) -> dict[str, str]:
+    """``{"N": 4}`` or ``"N=4,K=2"`` as ``{name: value text}``; raises ``MdpError``."""
+    if constants is None:
+        return {}
+    if isinstance(constants, Mapping):
+        out: dict[str, str] = {}
+        for k, v in constants.items():
+            if not isinstance(k, str) or not k:
+                raise MdpError(f"constant names must be non-empty strings, not {k!r}")
+            if isinstance(v, bool):
+                out[k] = "true" if v else "false"
+            elif isinstance(v, (int, float)):
+                out[k] = repr(v)
+            elif isinstance(v, str) and v.strip():
+                out[k] = v.strip()
+            else:
+                raise MdpError(f"constant {k}: expected a number or boolean, not {v!r}")
+        return out
+    if isinstance(constants, str):
+        out = {}
+        for part in filter(None, (p.strip() for p in constants.split(","))):
+            name, eq, value = part.partition("=")
+            if not eq or not name.strip() or not value.strip():
+                raise MdpError(f"constant {part!r}: expected NAME=VALUE")
+            out[name.strip()] = value.strip()
+        return out
+    raise MdpError(f"constants must be a dict or 'N=4,K=2', not {type(constants).__name__}")
+
+
+def _stormpy() -> Any:
+    try:
+        import stormpy
+    except ImportError:
+        raise MdpError(f"reading PRISM and JANI models needs Storm's Python API: "
+                       f"{_INSTALL}") from None
+    return stormpy
+
+
+def _storm_message(e: Exception) -> str:
+    """The first line of a Storm exception, without Storm's exception-class prefix."""
+    text = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+    for prefix in ("WrongFormatException: ", "InvalidArgumentException: ", "StormError: "):
+        text = text.replace(prefix, "")
+    return text
+
+
+def _parse(storm: Any, path: Path, fmt: str) -> Any:
+    if not path.is_file():
+        raise MdpError(f"cannot read {str(path)!r}: no such file")
+    try:
+        if fmt == "prism":
+            # PRISM's own reading of the language (e.g. CTMC commands with rates).
+            return storm.parse_prism_program(os.fspath(path), prism_compatibility=True)
+        return storm.parse_jani_model(os.fspath(path))[0]
+    except Exception as e:  # Storm raises RuntimeError subclasses of its own
+        raise MdpError(f"{path}: {_storm_message(e)}") from None
+
+
+_TYPES_OK = ("MDP", "DTMC")
+
+
+def _type_name(t: Any) -> str:
+    return str(t).rsplit(".", 1)[-1].upper()
+
+
+def _instantiate(storm: Any, path: Path, model: Any, constants: Constants) -> Any:
+    values = parse_constants(constants)
+    known = [c.name for c in model.constants]
+    unknown = [k for k in values if k not in known]
+    if unknown:
+        raise MdpError(f"{path}: unknown constant {', '.join(unknown)}; the model's constants "
+                       f"are {', '.join(known) or '(none)'}")
+    if values:
+        try:
+            model = storm.instantiate_constants(model, ",".join(f"{k}={v}" for k, v in values.items()))[0]
+        except Exception as e:
+            raise MdpError(f"{path}: cannot set the constants: {_storm_message(e)}") from None
+    if model.has_undefined_constants:
+        missing = [c.name for c in model.constants if not c.defined]
+        example = ",".join(f"{n}=..." for n in missing)
+        raise MdpError(f"{path}: undefined constant{'s' if len(missing) > 1 else ''} "
+                       f"{', '.join(missing)}: give values with constants={{...}} or "
+                       f"--const NAME=VALUE (e.g. {example})")
+    return model
+
+
+def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str] | None) -> MDP:
+    """Build the explicit model with Storm, export it as DRN, read that with the core."""
+    storm = _stormpy()
+    model = _parse(storm, path, fmt)
+    kind = _type_name(model.model_type)
+    if kind not in _TYPES_OK:
+        raise MdpError(f"{path}: a {kind} model; ldgba-rl needs an MDP or DTMC (for a CTMC, "
+                       f"use its embedded DTMC if the timing does not matter to the task)")
+    model = _instantiate(storm, path, model, constants)
+    try:
+        built = storm.build_model(model, options=storm.BuilderOptions(build_full=True))
+    except Exception as e:
+        raise MdpError(f"{path}: Storm cannot build the model: {_storm_message(e)}") from None
+    kind = _type_name(built.model_type)
+    if kind not in _TYPES_OK:
+        raise MdpError(f"{path}: Storm built a {kind}; ldgba-rl needs an MDP or DTMC")
+    if len(built.initial_states) != 1:
+        raise MdpError(f"{path}: {len(built.initial_states)} initial states; ldgba-rl needs one: "
+                       f"give the start with 'init ... endinit' for a single state, or add a start "
+                       f"state that moves to the others")
+    names = set(built.labeling.get_labels())
+    declared = [n for n in ("init", "deadlock") if n in names]
+    declared += sorted(names - {"init", "deadlock"})
+    options = storm.io.DirectEncodingExporterOptions()
+    options.allow_placeholders = False
+    with tempfile.TemporaryDirectory(prefix="ldgba-rl-") as tmp:
+        drn = os.path.join(tmp, "model.drn")
+        storm.io.export_to_drn(built, drn, options=options)
+        try:
+            return MDP.from_drn(drn, labels=labels, declared_labels=declared)
+        except MdpError as e:
+            raise MdpError(f"{path} (through Storm's DRN): {e}") from None
+
+
+def save_model(mdp: MDP, to: Literal["json", "drn", "prism"]) -> tuple[str, dict[str, Any]]:
+    """The text of ``mdp`` in format ``to`` and, for DRN and PRISM, the export's notes
+    (``pseudo_start``, ``labels``, ``absent``; see :func:`ldgba_rl.export_mdp`)."""
+    if to == "json":
+        return mdp.to_json(), {}
+    if to not in ("drn", "prism"):
+        raise MdpError(f"unknown output format {to!r}; choose json, drn or prism")
+    ex = export_mdp(mdp, to)
+    text = ex.pop("text")
+    return text, ex
