@@ -253,3 +253,16 @@ def test_scenario_with_a_drn_file(tmp_path: Path) -> None:
                     "[train]\nepisodes = 10\nhorizon = 5\n", encoding="utf-8")
     sc = L.Scenario.from_toml(toml)
     assert sc.mdp().aps == ["init", "goal"]
+
+
+def test_jani_equals_storm(cli: Any, tmp_path: Path) -> None:
+    stormpy = _stormpy()
+    prism = tmp_path / "walk.nm"
+    prism.write_text(WALK, encoding="utf-8")
+    jani = tmp_path / "walk.jani"
+    stormpy.io.export_jani_to_file(jani, stormpy.parse_prism_program(str(prism)).to_jani())
+    expected = storm_pmax(prism, {"N": 4}, 'F "goal"')
+    proc = cli("check", str(jani), "F goal", "--const", "N=4")
+    assert proc.returncode == 0, proc.stderr
+    assert abs(json.loads(proc.stdout)["max_p_phi"] - expected) < TOLERANCE
+    assert L.MDP.from_jani(jani, {"N": 4}).num_states == models.from_prism(prism, "N=4").num_states

@@ -65,7 +65,7 @@ def _model(name: str, args: argparse.Namespace) -> tuple[MDP, str | None, str | 
         sc = Scenario.from_toml(path)
         return sc.mdp(), sc.formula, sc.hard
     if not path.exists():
-        raise AnalysisCliError(f"cannot read model file {str(path)!r}: no such file")
+        raise AnalysisCliError(f"cannot read MDP file {str(path)!r}: no such file")
     return model_cli.load(path, args), None, None
 
 

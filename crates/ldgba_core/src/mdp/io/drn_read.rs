@@ -206,8 +206,14 @@ impl Body {
         let after_state = std::mem::take(&mut self.after_state);
         if let Some(comment) = trimmed.strip_prefix("//") {
             if let (true, Some(v)) = (after_state, comment.strip_prefix('[')) {
-                let v = v.strip_suffix(']').unwrap_or(v).replace('\t', " ");
-                b.name_state(b.len().saturating_sub(1), v.trim().to_string());
+                let v = v.strip_suffix(']').unwrap_or(v);
+                // Storm separates variables with `\t& ` and leaves a true Boolean blank.
+                let parts: Vec<&str> = v
+                    .split('&')
+                    .map(str::trim)
+                    .filter(|p| !p.is_empty())
+                    .collect();
+                b.name_state(b.len().saturating_sub(1), parts.join(" & "));
             }
             return Ok(());
         }
