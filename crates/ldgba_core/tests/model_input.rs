@@ -217,6 +217,28 @@ fn more_than_64_labels_need_a_filter() {
     assert_eq!(m.initial, 0);
 }
 
+/// Found by the `drn_read` fuzz target: the export adds the label `init`, so an MDP with 64
+/// APs exports 65 labels, which read back only with a label filter.
+#[test]
+fn a_64_ap_export_reads_back_with_a_filter() {
+    let mut text = String::from("@type: DTMC\n@parameters\n\n@nr_states\n1\n@model\nstate 0 init");
+    for i in 0..63 {
+        text.push_str(&format!(" l{i}"));
+    }
+    text.push_str("\n\t\t0 : 1\n");
+    let m = Mdp::from_drn(&text).unwrap();
+    assert_eq!(m.aps.len(), 64);
+    let ex = m.export_drn().unwrap();
+    let e = Mdp::from_drn(&ex.text).unwrap_err();
+    assert!(matches!(e, MdpError::TooManyLabels { .. }), "{e}");
+    let keep: Vec<String> = (0..63).map(|i| format!("l{i}")).collect();
+    let opts = ReadOptions {
+        labels: Some(keep),
+        ..ReadOptions::default()
+    };
+    assert_eq!(read_drn(ex.text.as_bytes(), &opts).unwrap().aps.len(), 63);
+}
+
 const TRA: &str = "# Transitions (MDP)\n4 5 7\n0 0 1 1 a\n1 0 2 0.5 c\n1 0 3 0.5 c\n1 1 0 0.7 b\n1 1 1 0.3 b\n2 0 2 1 a\n3 0 3 1 a\n";
 const LAB: &str =
     "# Labels\n0=\"init\" 1=\"deadlock\" 2=\"heads\" 3=\"tails\" 4=\"end\"\n0: 0\n2: 2 4\n3: 3 4\n";
