@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from ldgba_rl import exact, model_cli, scenarios
-from ldgba_rl._ldgba import MDP, Automaton, Policy
+from ldgba_rl._ldgba import MDP, Automaton, Policy, UnknownApError
 from ldgba_rl.scenario import Scenario
 
 __all__ = ["add_check", "add_evaluate"]
@@ -80,8 +80,20 @@ def _run_check(args: argparse.Namespace, out: TextIO) -> int:
         aut = Automaton.from_hoa(_read(path, "HOA file"))
     else:
         aut = Automaton.from_ltl(formula)
+    _check_aps(aut, mdp)
     print(json.dumps(exact.check(mdp, aut, hard)), file=out)
     return 0
+
+
+def _check_aps(aut: Automaton, mdp: MDP) -> None:
+    """A formula AP that is not one of the model's labels is an ``UnknownApError``."""
+    for ap in aut.aps:
+        if ap not in mdp.aps:
+            labels = ", ".join(f"'{a}'" for a in mdp.aps) or "(none)"
+            err = UnknownApError(f"unknown atomic proposition '{ap}' in the formula; the "
+                                 f"model's labels are {labels}")
+            err.ap, err.aps = ap, list(mdp.aps)
+            raise err
 
 
 def _run_evaluate(args: argparse.Namespace, out: TextIO) -> int:

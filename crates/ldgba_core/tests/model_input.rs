@@ -283,6 +283,14 @@ fn explicit_errors_name_the_file_kind() {
     assert_eq!(syntax(e).0, "PRISM .sta");
     let e = Mdp::from_explicit(&TRA.replace("4 5 7", "4 5 8"), LAB, None).unwrap_err();
     assert!(syntax(e).3.contains("8 transitions"));
+    // A huge announced state count without lines is refused without allocating it.
+    let e = Mdp::from_explicit("10000000 0 0\n", LAB, None).unwrap_err();
+    assert!(
+        matches!(&e, MdpError::NoActions { state } if state == "s0"),
+        "{e}"
+    );
+    let e = Mdp::from_explicit("10000000 1 1\n9999999 0 0 1\n", LAB, None).unwrap_err();
+    assert!(syntax(e).3.contains("state 0 has no transition line"));
     let e = Mdp::from_explicit(&TRA.replace("(MDP)", "(CTMC)"), LAB, None).unwrap_err();
     assert!(matches!(e, MdpError::Unsupported { .. }), "{e}");
 }

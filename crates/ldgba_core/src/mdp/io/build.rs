@@ -169,7 +169,7 @@ pub(crate) struct Builder {
 impl Builder {
     /// An empty builder; `expected` states are announced (capacity is capped, not trusted).
     pub fn new(opts: &ReadOptions, expected: usize) -> Result<Builder, MdpError> {
-        let cap = expected.min(1 << 20);
+        let cap = expected.min(1 << 16);
         let mut b = Builder {
             keep: opts.labels.as_ref().map(|l| l.iter().cloned().collect()),
             label_bit: HashMap::default(),

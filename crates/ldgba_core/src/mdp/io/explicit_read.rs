@@ -9,8 +9,10 @@
 //! Lines starting with `#` are PRISM's optional section headers (`# Transitions (MDP)`) and are
 //! skipped; one naming a CTMC or POMDP is refused.
 //!
-//! Transitions may come in any state order; the choices of a state are numbered from 0 in
-//! the order they first appear. Naming follows [`super::build`]; every declared label is an
+//! Source states come in ascending order, as PRISM writes them, each with at least one
+//! transition (a gap is an error, so memory stays proportional to the input); a later line
+//! may still add to an earlier state. The choices of a state are numbered from 0 in the order
+//! they first appear. Naming follows [`super::build`]; every declared label is an
 //! AP, whether a state carries it or not. The header counts must match the lines.
 
 use std::io::BufRead;
@@ -158,7 +160,13 @@ fn read_tra<T: BufRead>(mut lines: Lines<T>, opts: &ReadOptions) -> Result<Build
             format!("the header says {c} choices, the file has {seen_c}"),
         ));
     }
-    b.grow_to(n);
+    if b.len() < n {
+        // States without a transition line: refused before allocating them, so that a
+        // header announcing 10^7 states costs nothing.
+        return Err(MdpError::NoActions {
+            state: format!("s{}", b.len()),
+        });
+    }
     Ok(b)
 }
 
@@ -205,6 +213,12 @@ fn tra_line(
     let (po, pt) = f.field(rest + 1);
     let p = parse_prob(pos, po, pt)?;
     let action = f.get(rest + 2);
+    if s > b.len() {
+        // A gap: state `b.len()` has no transition. Refused here, so memory stays
+        // proportional to the input (a line `9999999 0 0 1` allocates nothing).
+        let o = f.field(0).0;
+        return Err(pos.err(o, format!("state {} has no transition line before state {s} (source states come in ascending order)", b.len())));
+    }
     b.grow_to(s + 1);
     let have = b.choices.get(s).map_or(0, Vec::len);
     let k = match c {
