@@ -207,6 +207,14 @@ def test_storm_errors_say_what_to_do(cli: Any, tmp_path: Path) -> None:
                     encoding="utf-8")
     with pytest.raises(L.MdpError, match="CTMC model; ldgba-rl needs an MDP or DTMC"):
         models.load_model(ctmc, format="prism")
+    bad = tmp_path / "bad.nm"
+    bad.write_text("mdp\nmodule m\n x : [0..1] init 0;\n [] x=0 -> 0.5:(x=1);\nendmodule\n",
+                   encoding="utf-8")
+    proc = cli("check", str(bad), "F a")
+    assert proc.returncode == 2
+    assert proc.stderr.splitlines() == [
+        f"ldgba-rl: error: {bad}:4:16: expecting <assignment list>"], proc.stderr
+    assert proc.stdout == ""
     multi = tmp_path / "multi.prism"
     multi.write_text("mdp\nmodule m\n x : [0..1];\n [] true -> true;\nendmodule\n"
                      "init true endinit\n", encoding="utf-8")

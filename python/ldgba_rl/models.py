@@ -9,9 +9,11 @@ starts with the file (and line and column where the reader knows them).
 
 from __future__ import annotations
 
+import contextlib
 import os
+import re
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Literal, Union
 
@@ -156,21 +158,38 @@ def _stormpy() -> Any:
 def _storm_message(e: Exception) -> str:
     """The first line of a Storm exception, without Storm's exception-class prefix."""
     text = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-    for prefix in ("WrongFormatException: ", "InvalidArgumentException: ", "StormError: "):
-        text = text.replace(prefix, "")
-    return text
+    return re.sub(r"^\w+(Exception|Error): ", "", text).strip()
+
+
+@contextlib.contextmanager
+def _quiet(storm: Any) -> Iterator[None]:
+    """Storm's C++ log off meanwhile: its errors come back as exceptions, and the CLI prints
+    one line per error."""
+    dev = storm.developer
+    level = dev.get_log_level()
+    dev.set_log_level(dev.LogLevel.OFF)
+    try:
+        yield
+    finally:
+        dev.set_log_level(level)
 
 
 def _parse(storm: Any, path: Path, fmt: str) -> Any:
     if not path.is_file():
         raise MdpError(f"cannot read {str(path)!r}: no such file")
     try:
-        if fmt == "prism":
-            # PRISM's own reading of the language (e.g. CTMC commands with rates).
-            return storm.parse_prism_program(os.fspath(path), prism_compatibility=True)
-        return storm.parse_jani_model(os.fspath(path))[0]
+        with _quiet(storm):
+            if fmt == "prism":
+                # PRISM's own reading of the language (e.g. CTMC commands with rates).
+                return storm.parse_prism_program(os.fspath(path), prism_compatibility=True)
+            return storm.parse_jani_model(os.fspath(path))[0]
     except Exception as e:  # Storm raises RuntimeError subclasses of its own
-        raise MdpError(f"{path}: {_storm_message(e)}") from None
+        message = _storm_message(e)
+        at = re.match(r"Parsing error at (\d+):(\d+):\s*(.*)", message)
+        if at:
+            what = re.sub(r",?\s*here:\s*$", "", at[3])
+            raise MdpError(f"{path}:{at[1]}:{at[2]}: {what}") from None
+        raise MdpError(f"{path}: {message}") from None
 
 
 _TYPES_OK = ("MDP", "DTMC")
@@ -189,7 +208,9 @@ def _instantiate(storm: Any, path: Path, model: Any, constants: Constants) -> An
                        f"are {', '.join(known) or '(none)'}")
     if values:
         try:
-            model = storm.instantiate_constants(model, ",".join(f"{k}={v}" for k, v in values.items()))[0]
+            with _quiet(storm):
+                text = ",".join(f"{k}={v}" for k, v in values.items())
+                model = storm.instantiate_constants(model, text)[0]
         except Exception as e:
             raise MdpError(f"{path}: cannot set the constants: {_storm_message(e)}") from None
     if model.has_undefined_constants:
@@ -211,7 +232,8 @@ def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str]
                        f"use its embedded DTMC if the timing does not matter to the task)")
     model = _instantiate(storm, path, model, constants)
     try:
-        built = storm.build_model(model, options=storm.BuilderOptions(build_full=True))
+        with _quiet(storm):
+            built = storm.build_model(model, options=storm.BuilderOptions(build_full=True))
     except Exception as e:
         raise MdpError(f"{path}: Storm cannot build the model: {_storm_message(e)}") from None
     kind = _type_name(built.model_type)
