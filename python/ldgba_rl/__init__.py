@@ -39,14 +39,12 @@ from ldgba_rl._ldgba import (
     optimal_policy,
     parse_ltl,
 )
-from ldgba_rl.models import load_model
 from ldgba_rl.report import rollout_summary
 from ldgba_rl.scenario import Scenario, ScenarioError
 from ldgba_rl.sweeps import sweep
 from ldgba_rl.training import TrainingInterrupted, TrainResult, train, train_many
 
 __all__ = [
-    "load_model",
     "MDP",
     "AnalysisError",
     "Automaton",
