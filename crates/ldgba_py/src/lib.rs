@@ -10,6 +10,7 @@ mod env;
 mod errors;
 mod formula;
 mod mdp;
+mod model_files;
 mod params;
 mod policy;
 mod product;
