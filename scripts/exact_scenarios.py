@@ -1,4 +1,4 @@
-"""Exact figures of the shipped scenarios (SPEC §9) in both reward modes: max Pr(φ), the
+"""Exact figures of the shipped scenarios (docs/reproduction.md) in both reward modes: max Pr(φ), the
 optimum of the training objective, and what its optimal policy does (exact satisfaction,
 violation rate, AP visits in a greedy rollout). Prints a Markdown table.
 

@@ -1,4 +1,4 @@
-"""Hypothesis strategies for LTL text over the whole SPEC §2 syntax (aliases, compact forms)."""
+"""Hypothesis strategies for LTL text over the whole docs/translator.md syntax (aliases, compact forms)."""
 
 from __future__ import annotations
 

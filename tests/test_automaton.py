@@ -19,7 +19,7 @@ def test_case1_is_limit_deterministic_with_three_sets(phi1: Automaton) -> None:
     assert phi1.is_limit_deterministic()
     assert phi1.num_acceptance_sets == 3
     assert sorted(phi1.aps) == ["b1", "b2", "b3", "obs"]
-    assert 1 <= phi1.num_states <= 2  # SPEC §3: no larger than Owl's 2 states
+    assert 1 <= phi1.num_states <= 2  # docs/translator.md: no larger than Owl's 2 states
     assert 1 <= phi1.deterministic_states() <= phi1.num_states
     assert all(0 <= q < phi1.num_states for q in phi1.initial_states)
     assert phi1.initial_states

@@ -1,4 +1,4 @@
-"""Case 1 (SPEC §9) learns a real patrol on a reduced budget with a fixed seed.
+"""Case 1 (docs/reproduction.md) learns a real patrol on a reduced budget with a fixed seed.
 
 This trains 2·10^7 steps (the scenario default is 3·10^7) with seed 1, the budget and seed of
 the Rust test `crates/ldgba_core/tests/case1.rs`, which also checks that this policy is within

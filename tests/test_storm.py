@@ -26,7 +26,7 @@ Tree = tuple[Any, ...]
 
 
 def random_mdp(rng: random.Random) -> dict[str, Any]:
-    """A small MDP in the JSON schema of SPEC §5, with probabilistic labels."""
+    """A small MDP in the JSON schema of docs/formats.md, with probabilistic labels."""
     n = rng.randint(2, 7)
     transitions: list[list[Any]] = []
     for s in range(n):

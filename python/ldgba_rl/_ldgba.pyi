@@ -216,11 +216,11 @@ def normalize_schedule(
 
 @final
 class MDP:
-    """A probabilistic labeled MDP (SPEC §5); immutable."""
+    """A probabilistic labeled MDP (docs/formats.md); immutable."""
 
     @staticmethod
     def from_json(text: str) -> MDP:
-        """Read the JSON schema of SPEC §5; raises ``MdpError``."""
+        """Read the JSON schema of docs/formats.md; raises ``MdpError``."""
     @staticmethod
     def from_drn(
         source: str | os.PathLike[str],
@@ -268,9 +268,9 @@ class MDP:
         """Regions with label legends, connected by undirected edges."""
     @staticmethod
     def office(doors_closed: Sequence[str] = ...) -> MDP:
-        """The paper's office (SPEC §9 case 4)."""
+        """The paper's office (docs/reproduction.md case 4)."""
     def to_json(self) -> str:
-        """JSON text in the schema of SPEC §5."""
+        """JSON text in the schema of docs/formats.md."""
     @property
     def num_states(self) -> int:
         """Number of states."""

@@ -1,4 +1,4 @@
-"""Exact figures of a learned policy on the known model (SPEC §8), as ``report.json`` and the
+"""Exact figures of a learned policy on the known model (docs/analysis.md), as ``report.json`` and the
 ``check`` and ``evaluate`` commands print them."""
 
 from __future__ import annotations

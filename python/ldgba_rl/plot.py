@@ -26,7 +26,7 @@ OFFICE_LAYOUT: dict[str, tuple[float, float]] = {
     "S0": (-0.7, 1.5), "S2": (0.7, 1.5), "S3": (1.3, -1.5), "S5": (2.7, -1.5),
     "Obs": (4, 1.5), "S9": (6, -1.5), "S10": (8, 1.5),
 }
-"""Positions of the office's regions (SPEC §9 case 4): the corridor in a row, rooms off it."""
+"""Positions of the office's regions (docs/reproduction.md case 4): the corridor in a row, rooms off it."""
 
 
 def _figure(**kwargs: Any) -> Any:

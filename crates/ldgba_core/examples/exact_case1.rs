@@ -1,4 +1,4 @@
-//! Exact analysis of the paper's case 1 (SPEC §9): max Pr(φ1), the optimal scheduler's
+//! Exact analysis of the paper's case 1 (docs/reproduction.md): max Pr(φ1), the optimal scheduler's
 //! figures, and the optimum of the training objective, with timings.
 //!
 //! `cargo run --release -p ldgba_core --example exact_case1 -- [K] [paper BETA]`: K refines

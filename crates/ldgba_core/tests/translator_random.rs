@@ -15,7 +15,7 @@ use std::sync::OnceLock;
 
 const SEED: u64 = 0x1DBA_5EED;
 const MAX_SIZE: usize = 20;
-/// Total of `owl_ldgba_symmetric` states in the data file (SPEC §3).
+/// Total of `owl_ldgba_symmetric` states in the data file (docs/translator.md).
 const OWL_SYMMETRIC_TOTAL: u64 = 6544;
 
 fn options(construction: Construction) -> TranslateOptions {

@@ -201,7 +201,7 @@ impl PyAutomaton {
         self.inner.initial.clone()
     }
 
-    /// Whether the automaton is structurally limit-deterministic (SPEC §3).
+    /// Whether the automaton is structurally limit-deterministic (docs/translator.md).
     fn is_limit_deterministic(&self, py: Python<'_>) -> PyResult<bool> {
         let inner = &self.inner;
         detached(py, "is_limit_deterministic", || {

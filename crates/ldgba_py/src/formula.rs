@@ -118,7 +118,7 @@ impl PyFormula {
     }
 }
 
-/// Parse an LTL formula (SPEC §2 syntax); raises `ParseError` with offset and excerpt.
+/// Parse an LTL formula (docs/translator.md syntax); raises `ParseError` with offset and excerpt.
 #[pyfunction]
 pub fn parse_ltl(py: Python<'_>, text: &str) -> PyResult<PyFormula> {
     parse(py, text)

@@ -8,7 +8,7 @@ use pyo3::types::{PyDict, PyString, PyTuple};
 use crate::errors::{core_call, MdpError};
 use crate::model_files;
 
-/// A probabilistic labeled MDP (SPEC §5); immutable.
+/// A probabilistic labeled MDP (docs/formats.md); immutable.
 #[pyclass(frozen, name = "MDP", module = "ldgba_rl")]
 pub struct PyMdp {
     inner: Mdp,
@@ -138,7 +138,7 @@ impl PyMdp {
 
 #[pymethods]
 impl PyMdp {
-    /// Read an MDP from the JSON schema of SPEC §5; raises `MdpError` with `line`/`column`.
+    /// Read an MDP from the JSON schema of docs/formats.md; raises `MdpError` with `line`/`column`.
     #[staticmethod]
     fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
         let text = text.to_owned();
@@ -283,7 +283,7 @@ impl PyMdp {
         Ok(PyMdp { inner })
     }
 
-    /// The paper's office (SPEC §9 case 4); case 4b closes the doors of `("S5", "S10")`.
+    /// The paper's office (docs/reproduction.md case 4); case 4b closes the doors of `("S5", "S10")`.
     #[staticmethod]
     #[pyo3(signature = (doors_closed=Vec::new()))]
     fn office(py: Python<'_>, doors_closed: Vec<String>) -> PyResult<Self> {
@@ -294,7 +294,7 @@ impl PyMdp {
         Ok(PyMdp { inner })
     }
 
-    /// JSON text in the schema of SPEC §5 (reads back to an equal MDP).
+    /// JSON text in the schema of docs/formats.md (reads back to an equal MDP).
     fn to_json(&self, py: Python<'_>) -> PyResult<String> {
         let inner = &self.inner;
         crate::errors::detached(py, "MDP.to_json", || inner.to_json())

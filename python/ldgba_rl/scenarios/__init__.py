@@ -1,4 +1,4 @@
-"""The paper's case studies (SPEC §9) as scenario files; ``examples/`` at the repository root
+"""The paper's case studies (docs/reproduction.md) as scenario files; ``examples/`` at the repository root
 links here, so the same files ship in the wheel."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-//! Exact evaluation of a deterministic policy on its product (SPEC §8): the induced Markov
+//! Exact evaluation of a deterministic policy on its product (docs/analysis.md): the induced Markov
 //! chain, its bottom SCCs, acceptance and exact-satisfaction probabilities, discounted and
 //! long-run violation, and the discounted training return.
 

@@ -1,4 +1,4 @@
-//! Explicit sparse models of the reachable part of a product (SPEC §8), the common input of
+//! Explicit sparse models of the reachable part of a product (docs/analysis.md), the common input of
 //! the graph analyses (end components, reachability) and of the exporters.
 //!
 //! Two kinds are built: the engine's own product (relaxed or standard, with the frontier),

@@ -1,4 +1,4 @@
-//! Export to Storm's explicit DRN format and to the PRISM language (SPEC §8), so that
+//! Export to Storm's explicit DRN format and to the PRISM language (docs/analysis.md), so that
 //! max Pr(φ) and the products can be cross-checked with Storm. The MDP export and both
 //! writers live with the other model formats in [`crate::mdp::io`]; this file adds the
 //! product exports and keeps the analysis-side names of the MDP export.

@@ -1,5 +1,5 @@
 //! Feasibility of a task: max Pr(φ) over all schedulers of the MDP, through the LDGBA
-//! product (SPEC §8), and an optimal scheduler.
+//! product (docs/analysis.md), and an optimal scheduler.
 //!
 //! A limit-deterministic automaton is good for MDPs (the scheduler resolves the ε-jumps
 //! knowing only the past and still loses nothing), so the maximal probability of φ equals

@@ -1,4 +1,4 @@
-//! Parameter guidance from the paper's Theorem 1 (SPEC §7): the r_acc/β ratio and the
+//! Parameter guidance from the paper's Theorem 1 (docs/learning.md): the r_acc/β ratio and the
 //! discount γ its proof (Appendix A) needs for the optimum of the discounted objective to
 //! satisfy the relaxed acceptance whenever some policy does.
 //!

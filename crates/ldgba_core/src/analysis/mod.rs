@@ -1,4 +1,4 @@
-//! Exact analysis on the known model (SPEC §8): explicit products, maximal end components,
+//! Exact analysis on the known model (docs/analysis.md): explicit products, maximal end components,
 //! maximal reachability, feasibility (max Pr φ), exact policy evaluation, optimal values of
 //! the training objective, Storm/PRISM export and Theorem 1 parameter guidance.
 

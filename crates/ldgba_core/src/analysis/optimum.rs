@@ -1,4 +1,4 @@
-//! How far a learned Q-table is from the optimum of the training objective (SPEC §8): value
+//! How far a learned Q-table is from the optimum of the training objective (docs/analysis.md): value
 //! iteration of the same discounted objective, with the per-move discount, on the same
 //! product (relaxed, standard or plain), compared with the learned greedy policy.
 

@@ -1,5 +1,5 @@
 //! Maximal reachability probabilities by interval value iteration, and a maximizing
-//! memoryless scheduler (SPEC §8).
+//! memoryless scheduler (docs/analysis.md).
 //!
 //! Plain value iteration from below converges but never says how far it is from the limit,
 //! and from above it can stall inside end components. So: the states with probability 0

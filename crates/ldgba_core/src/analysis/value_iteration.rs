@@ -1,4 +1,4 @@
-//! Optimal values of the training objective on the known product (SPEC §8): value iteration
+//! Optimal values of the training objective on the known product (docs/analysis.md): value iteration
 //! with the per-move discount, over the states reachable from the start states.
 
 use crate::product::{Product, ProductMode};

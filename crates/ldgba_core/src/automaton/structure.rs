@@ -123,7 +123,7 @@ pub fn deterministic_part(aut: &Automaton) -> Option<Vec<bool>> {
     Some(in_d)
 }
 
-/// Structural limit-determinism (SPEC §3): generalized Büchi acceptance, a deterministic part
+/// Structural limit-determinism (docs/translator.md): generalized Büchi acceptance, a deterministic part
 /// closed under successors holding every marked edge, and ε-jumps only from Q_N into Q_D.
 pub fn is_limit_deterministic(aut: &Automaton) -> bool {
     let Some(in_d) = deterministic_part(aut) else {

@@ -1,4 +1,4 @@
-//! Baseline automata for the paper's comparisons (SPEC §7): the LDBA of an LDGBA
+//! Baseline automata for the paper's comparisons (docs/learning.md): the LDBA of an LDGBA
 //! (degeneralized) and a deterministic Rabin automaton (DRA) for the same language.
 
 mod degeneralize;

@@ -1,5 +1,6 @@
 //! Tabular Q-learning on the product, its schedules, greedy policies and rollouts.
 
+mod env_batch;
 mod many;
 mod memory;
 mod policy;
@@ -9,6 +10,7 @@ mod trainer;
 
 /// Mode names moved to `product`; kept here for one release.
 pub use crate::product::{mode_name, parse_mode, parse_reward, reward_name};
+pub use env_batch::{EnvBatch, StepColumns};
 pub use many::run_parallel;
 pub use memory::{
     check_bytes, check_training_memory, memory_limit, training_bytes, LimitSource, MemoryError,

@@ -1,4 +1,4 @@
-//! Tokens of the LTL syntax (SPEC §2) with byte spans into the original text.
+//! Tokens of the LTL syntax (docs/translator.md) with byte spans into the original text.
 //!
 //! Handles user input, so nothing here may panic on it: the lints below are denied, tests
 //! excepted.

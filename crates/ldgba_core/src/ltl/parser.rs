@@ -1,4 +1,4 @@
-//! LTL parser (SPEC §2): an operator-precedence parser over explicit stacks.
+//! LTL parser (docs/translator.md): an operator-precedence parser over explicit stacks.
 //!
 //! Nothing recurses on the input, so adversarial nesting cannot overflow the stack;
 //! the height of the result is capped because the rest of the crate walks formulas

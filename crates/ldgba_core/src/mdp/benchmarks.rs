@@ -1,9 +1,9 @@
-//! Fixed benchmark MDPs for benches and examples: the paper's case-1 grid (SPEC §9) and the
+//! Fixed benchmark MDPs for benches and examples: the paper's case-1 grid (docs/reproduction.md) and the
 //! slippery grid shared with LCRL comparisons (bases in three corners, an unsafe block in the
 //! middle, task `GF base1 & GF base2 & GF base3 & G !unsafe`).
 
 use super::error::MdpError;
-use super::grid::GridMap;
+use super::grid_map::GridMap;
 use super::grid_world::{slippery_lcrl, unicycle};
 use super::model::Mdp;
 
@@ -49,7 +49,7 @@ pub fn lcrl_bench_grid(n: usize, slip: f64) -> Result<Mdp, MdpError> {
 /// The paper's case-1 task.
 pub const PAPER_CASE1_TASK: &str = "GF b1 & GF b2 & GF b3 & G !obs";
 
-/// The paper's case-1 world (SPEC §9): 5×5 unicycle grid, bases at (4,0), (4,4), (0,4), supply
+/// The paper's case-1 world (docs/reproduction.md): 5×5 unicycle grid, bases at (4,0), (4,4), (0,4), supply
 /// at (2,2) with probability 0.8, obstacles at (1,1) (certain) and (3,3) (0.1), start (0,0)
 /// heading east.
 pub fn paper_case1() -> Result<Mdp, MdpError> {

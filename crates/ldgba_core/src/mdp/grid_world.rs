@@ -1,8 +1,8 @@
-//! The grid-world builders of SPEC §5 on a [`GridMap`]: the paper's unicycle robot and the
+//! The grid-world builders of docs/formats.md on a [`GridMap`]: the paper's unicycle robot and the
 //! slippery grids of LCRL and csrl, for side-by-side comparisons with those tools.
 
 use super::error::{MdpError, MAX_STATES};
-use super::grid::GridMap;
+use super::grid_map::GridMap;
 use super::model::{Choice, Mdp, Transition};
 use super::validate::len_u64;
 
@@ -19,7 +19,7 @@ const HEADINGS: [(isize, isize); 8] = [
     (1, 1),
 ];
 
-/// The paper's robot (SPEC §5 (a)): states (free cell, heading), actions FR, BK, TR, TL, ST.
+/// The paper's robot (docs/formats.md (a)): states (free cell, heading), actions FR, BK, TR, TL, ST.
 ///
 /// FR/BK move one cell along/against the heading (diagonally for odd headings) with 0.9 and
 /// stay with 0.1; TR/TL turn clockwise/counter-clockwise by π/2 with 0.9, π/4 with 0.05 and
@@ -224,7 +224,7 @@ fn four_way(
 #[allow(clippy::unwrap_used, clippy::indexing_slicing)] // tests: a panic is the failure report
 mod tests {
     use super::*;
-    use crate::mdp::grid::tests::case1;
+    use crate::mdp::grid_map::tests::case1;
 
     /// Probability of moving from state `from` to state `to` under `action`.
     fn prob(m: &Mdp, from: &str, action: &str, to: &str) -> f64 {

@@ -7,7 +7,7 @@
 
 mod benchmarks;
 mod error;
-mod grid;
+mod grid_map;
 mod grid_world;
 pub mod io;
 mod model;
@@ -16,7 +16,7 @@ mod validate;
 
 pub use benchmarks::{lcrl_bench_grid, paper_case1, LCRL_BENCH_TASK, PAPER_CASE1_TASK};
 pub use error::{MdpError, MAX_APS, MAX_STATES, MAX_UNCERTAIN_APS, SUM_TOLERANCE};
-pub use grid::GridMap;
+pub use grid_map::GridMap;
 pub use grid_world::{csrl_grid, slippery_lcrl, unicycle};
 pub use io::{read_drn, read_explicit, Export, ReadOptions};
 pub use model::{Choice, Mdp, Transition};

@@ -1,4 +1,4 @@
-//! The probabilistic labeled MDP of SPEC §5 (paper Def. 1).
+//! The probabilistic labeled MDP of docs/formats.md (paper Def. 1).
 
 /// One probabilistic successor.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,11 +1,11 @@
-//! Region graphs (SPEC §5 (c)) and the paper's office (SPEC §9 case 4): regions are states,
+//! Region graphs (docs/formats.md (c)) and the paper's office (docs/reproduction.md case 4): regions are states,
 //! moving to an adjacent region succeeds with `success` and otherwise ends in one of the other
 //! adjacent regions, as a navigation controller that takes a wrong door would.
 
 use std::collections::{BTreeSet, HashMap};
 
 use super::error::{MdpError, MAX_STATES};
-use super::grid::ApTable;
+use super::grid_map::ApTable;
 use super::model::{Choice, Mdp, Transition};
 use super::validate::len_u64;
 
@@ -157,7 +157,7 @@ const ROOMS: [(&str, &str); 7] = [
     ("S10", "S12"),
 ];
 
-/// The office of SPEC §9 case 4 (12 regions, start S1, success 0.9); region `Si` carries AP
+/// The office of docs/reproduction.md case 4 (12 regions, start S1, success 0.9); region `Si` carries AP
 /// `si` and `Obs` carries `obs`, each with probability 1.
 ///
 /// A room named in `doors_closed` loses its edge to the corridor: it stays a state (so the

@@ -1,4 +1,4 @@
-//! Validation and normalization of an [`Mdp`] (SPEC §5): every consumer (product, learner,
+//! Validation and normalization of an [`Mdp`] (docs/formats.md): every consumer (product, learner,
 //! analysis) may then rely on finite probabilities that sum to 1, indices in range, and at least
 //! one action per state, without re-checking.
 

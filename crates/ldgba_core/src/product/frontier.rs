@@ -1,4 +1,4 @@
-//! The E-LDGBA tracking frontier (SPEC §4, paper Def. 4).
+//! The E-LDGBA tracking frontier (docs/learning.md, paper Def. 4).
 
 /// One frontier update for an edge carrying `marks`, with `all` the mask of every set.
 ///

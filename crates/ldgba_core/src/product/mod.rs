@@ -1,4 +1,4 @@
-//! Relaxed and standard products of a labeled MDP with an LDGBA (SPEC §4, §6).
+//! Relaxed and standard products of a labeled MDP with an LDGBA (docs/learning.md, §6).
 
 mod acceptance;
 mod build;

@@ -300,7 +300,7 @@ impl Product {
         }
     }
 
-    /// Frontier update of SPEC §4: `(new frontier, earned, round completed)`.
+    /// Frontier update of docs/learning.md: `(new frontier, earned, round completed)`.
     #[inline]
     pub fn advance_frontier(&self, frontier: u64, marks: u64) -> (u64, bool, bool) {
         if self.n_t == 1 {

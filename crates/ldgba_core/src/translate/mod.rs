@@ -1,4 +1,4 @@
-//! LTL → LDGBA translation (SPEC §3): simplify, build with the symmetric and/or the
+//! LTL → LDGBA translation (docs/translator.md): simplify, build with the symmetric and/or the
 //! asymmetric construction, apply language-preserving reductions, keep the smallest.
 
 mod asymmetric;

@@ -1,4 +1,4 @@
-//! Export of an MDP to Storm's explicit DRN format and to the PRISM language (SPEC §8), so
+//! Export of an MDP to Storm's explicit DRN format and to the PRISM language (docs/analysis.md), so
 //! that max Pr(φ) can be cross-checked with Storm.
 //!
 //! Our labels are probabilistic and resampled at every visit, which neither format has. So

@@ -1,4 +1,4 @@
-//! The generic JSON format of SPEC §5:
+//! The generic JSON format of docs/formats.md:
 //!
 //! ```json
 //! {"aps": ["a", "obs"], "num_states": 3, "initial_state": 0,
@@ -38,13 +38,13 @@ struct Doc {
 }
 
 impl Mdp {
-    /// Read an MDP from the JSON schema of SPEC §5; the result is normalized and validated.
+    /// Read an MDP from the JSON schema of docs/formats.md; the result is normalized and validated.
     pub fn from_json(text: &str) -> Result<Mdp, MdpError> {
         let doc: Doc = serde_json::from_str(text).map_err(|e| MdpError::from_json(&e))?;
         doc.into_mdp()
     }
 
-    /// Write the MDP in the JSON schema of SPEC §5, one transition or label entry per line.
+    /// Write the MDP in the JSON schema of docs/formats.md, one transition or label entry per line.
     ///
     /// `state_names` and `actions` are always written so that [`Mdp::from_json`] gives back
     /// the same model; states whose label is `{}` with probability 1 get no `labels` entry.

@@ -1,4 +1,4 @@
-//! ASCII grid maps with a legend of label probabilities (SPEC §5); the MDP builders on them
+//! ASCII grid maps with a legend of label probabilities (docs/formats.md); the MDP builders on them
 //! are in `grid_world`.
 //!
 //! A map is rows of whitespace-separated tokens, row 0 at the top, cells addressed as
@@ -244,7 +244,7 @@ impl GridMap {
         }
     }
 
-    /// Split every cell into k×k cells with the same symbol and labels (SPEC §9, Table I).
+    /// Split every cell into k×k cells with the same symbol and labels (docs/reproduction.md, Table I).
     pub fn refine(&self, k: usize) -> Result<GridMap, MdpError> {
         if k == 0 {
             return Err(MdpError::param(
@@ -379,7 +379,7 @@ pub(crate) mod tests {
             .collect()
     }
 
-    /// SPEC §9 case 1: bases, supply, a certain and an uncertain obstacle.
+    /// docs/reproduction.md case 1: bases, supply, a certain and an uncertain obstacle.
     pub(crate) fn case1() -> GridMap {
         let map = "
             .  .  .  .  B3
