@@ -170,23 +170,25 @@ pub fn evaluate(policy: &Policy) -> Result<Evaluation, AnalysisError> {
     evaluate_with(policy, &EvalOptions::default())
 }
 
-/// Evaluate a policy from the product's start distribution (MDP start state, each label with
-/// its probability, automaton start, full frontier).
-pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, AnalysisError> {
-    let p = &*policy.product;
-    let g = induce(policy, opts.max_states)?;
-    let n = g.ids.len();
-    let (comp, members) = g.chain.components();
-    let (tol, cap) = (opts.tolerance, opts.max_sweeps);
-    let mut stats = Solve::default();
-    let mut note = |s: Solve| {
-        stats.residual = stats.residual.max(s.residual);
-        stats.sweeps += s.sweeps;
-    };
-    // Bottom components: no move leaves them.
-    let mut bottom_of = vec![usize::MAX; n];
+/// Fold one solver run's statistics into the evaluation's.
+fn note(stats: &mut Solve, s: Solve) {
+    stats.residual = stats.residual.max(s.residual);
+    stats.sweeps += s.sweeps;
+}
+
+/// The bottom components of the induced chain (no move leaves them) with their acceptance,
+/// cost and stationary violation rate; `bottom_of[x]` is the index of x's BSCC or `usize::MAX`.
+fn bottom_components(
+    p: &crate::product::Product,
+    g: &Induced,
+    comp: &[usize],
+    members: &[Vec<u32>],
+    opts: &EvalOptions,
+    stats: &mut Solve,
+) -> (Vec<usize>, Vec<Bscc>) {
+    let mut bottom_of = vec![usize::MAX; g.ids.len()];
     let mut bsccs: Vec<Bscc> = Vec::new();
-    for group in &members {
+    for group in members {
         let c = comp[group[0] as usize];
         let closed = group
             .iter()
@@ -198,8 +200,8 @@ pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, 
         let hard_violation = group.iter().any(|&x| p.is_terminal(g.ids[x as usize]));
         let marks = group.iter().fold(0, |m, &x| m | g.marks[x as usize]);
         let zero_cost = group.iter().all(|&x| g.cost[x as usize] == 0);
-        let (pi, s) = stationary(&g.chain, group, tol, cap);
-        note(s);
+        let (pi, s) = stationary(&g.chain, group, opts.tolerance, opts.max_sweeps);
+        note(stats, s);
         let violation_rate = group
             .iter()
             .zip(&pi)
@@ -222,12 +224,24 @@ pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, 
             violation_rate,
         });
     }
-    // Absorption: expected visits of transient states, then the mass each BSCC receives.
+    (bottom_of, bsccs)
+}
+
+/// Absorption: expected visits of transient states, then the mass each BSCC receives.
+fn absorb(
+    g: &Induced,
+    members: &[Vec<u32>],
+    bottom_of: &[usize],
+    bsccs: &mut [Bscc],
+    opts: &EvalOptions,
+    stats: &mut Solve,
+) {
     let transient: Vec<bool> = bottom_of.iter().map(|&b| b == usize::MAX).collect();
     let reversed = g.chain.reversed();
-    let (visits, s) = expected_visits(&reversed, &members, &transient, &g.mu, tol, cap);
-    note(s);
-    for x in 0..n {
+    let (tol, cap) = (opts.tolerance, opts.max_sweeps);
+    let (visits, s) = expected_visits(&reversed, members, &transient, &g.mu, tol, cap);
+    note(stats, s);
+    for x in 0..g.ids.len() {
         let b = bottom_of[x];
         if b != usize::MAX {
             bsccs[b].probability += g.mu[x];
@@ -239,6 +253,19 @@ pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, 
             }
         }
     }
+}
+
+/// Evaluate a policy from the product's start distribution (MDP start state, each label with
+/// its probability, automaton start, full frontier).
+pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, AnalysisError> {
+    let p = &*policy.product;
+    let g = induce(policy, opts.max_states)?;
+    let n = g.ids.len();
+    let (comp, members) = g.chain.components();
+    let (tol, cap) = (opts.tolerance, opts.max_sweeps);
+    let mut stats = Solve::default();
+    let (bottom_of, mut bsccs) = bottom_components(p, &g, &comp, &members, opts, &mut stats);
+    absorb(&g, &members, &bottom_of, &mut bsccs, opts, &mut stats);
     let p_accept = probability(
         bsccs
             .iter()
@@ -269,14 +296,14 @@ pub fn evaluate_with(policy: &Policy, opts: &EvalOptions) -> Result<Evaluation, 
     let zeros = vec![0.0; n];
     let ones = vec![1.0; n];
     let (exact, s) = solve_backward(&g.chain, &members, &fixed, &zeros, &ones, tol, cap);
-    note(s);
+    note(&mut stats, s);
     let free = vec![None; n];
     let w: Vec<f64> = g.cost.iter().map(|&c| c as f64).collect();
     let gamma = vec![p.reward.gamma; n];
     let (jv, s) = solve_backward(&g.chain, &members, &free, &w, &gamma, tol, cap);
-    note(s);
+    note(&mut stats, s);
     let (val, s) = solve_backward(&g.chain, &members, &free, &g.reward, &g.discount, tol, cap);
-    note(s);
+    note(&mut stats, s);
     let at_start = |v: &[f64]| -> f64 { (0..n).map(|x| g.mu[x] * v[x]).sum() };
     Ok(Evaluation {
         p_accept,

@@ -202,18 +202,50 @@ fn bounds(ratio: f64, beta: f64, b: BoundInputs) -> Bounds {
     }
 }
 
+/// Of one accepting recurrent class: the least probability, over its states, of an earning
+/// move within |class| steps, and the mean number of steps between earning moves.
+fn class_figures(g: &super::evaluate::Induced, group: &[u32]) -> (f64, f64) {
+    // h_k(x): probability of an earning move within k steps, for k up to N_j.
+    let local: rustc_hash::FxHashMap<usize, usize> = group
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| (x as usize, i))
+        .collect();
+    let mut h = vec![0.0f64; group.len()];
+    let mut next = h.clone();
+    for _ in 0..group.len() {
+        for (i, &x) in group.iter().enumerate() {
+            let x = x as usize;
+            next[i] = if g.earned[x] {
+                1.0
+            } else {
+                g.chain.succ(x).map(|(t, p)| p * h[local[&t]]).sum()
+            };
+        }
+        std::mem::swap(&mut h, &mut next);
+    }
+    let (pi, _) = stationary(&g.chain, group, 1e-12, 1_000_000);
+    let rate: f64 = group
+        .iter()
+        .zip(&pi)
+        .filter(|(&x, _)| g.earned[x as usize])
+        .map(|(_, &w)| w)
+        .sum();
+    let between = if rate > 0.0 {
+        1.0 / rate
+    } else {
+        f64::INFINITY
+    };
+    (h.iter().copied().fold(1.0, f64::min), between)
+}
+
 fn witness_figures(
     product: &Product,
     policy: &Policy,
     ratio: f64,
     beta: f64,
 ) -> Result<Witness, AnalysisError> {
-    let q = &policy.product;
-    if q.mdp != product.mdp
-        || q.automaton != product.automaton
-        || q.mode != product.mode
-        || q.hard != product.hard
-    {
+    if !policy.product.same_task(product) {
         return Err(AnalysisError::Mismatch(
             "the witness policy belongs to another product".into(),
         ));
@@ -247,38 +279,9 @@ fn witness_figures(
         accepting_mass += group.len();
         largest = largest.max(group.len());
         w_rec = w_rec.max(group.iter().map(|&x| g.cost[x as usize]).max().unwrap_or(0));
-        // h_k(x): probability of an earning move within k steps, for k up to N_j.
-        let local: rustc_hash::FxHashMap<usize, usize> = group
-            .iter()
-            .enumerate()
-            .map(|(i, &x)| (x as usize, i))
-            .collect();
-        let mut h = vec![0.0f64; group.len()];
-        let mut next = h.clone();
-        for _ in 0..group.len() {
-            for (i, &x) in group.iter().enumerate() {
-                let x = x as usize;
-                next[i] = if g.earned[x] {
-                    1.0
-                } else {
-                    g.chain.succ(x).map(|(t, p)| p * h[local[&t]]).sum()
-                };
-            }
-            std::mem::swap(&mut h, &mut next);
-        }
-        p_hit = p_hit.min(h.iter().copied().fold(1.0, f64::min));
-        let (pi, _) = stationary(&g.chain, group, 1e-12, 1_000_000);
-        let rate: f64 = group
-            .iter()
-            .zip(&pi)
-            .filter(|(&x, _)| g.earned[x as usize])
-            .map(|(_, &w)| w)
-            .sum();
-        between = between.max(if rate > 0.0 {
-            1.0 / rate
-        } else {
-            f64::INFINITY
-        });
+        let (hit, gap) = class_figures(&g, group);
+        p_hit = p_hit.min(hit);
+        between = between.max(gap);
     }
     let transient: Vec<bool> = recurrent.iter().map(|&r| !r).collect();
     let (visits, _) = expected_visits(

@@ -132,45 +132,41 @@ fn prob1_with(m: &ExplicitModel, target: &[bool], preds: &Preds) -> Vec<bool> {
     }
 }
 
-/// Maximal probability of reaching `target` from every state, within `2 eps` (lower and
-/// upper bounds), and a maximizing scheduler; at most `max_sweeps` sweeps.
-pub fn max_reachability(
-    m: &ExplicitModel,
-    target: &[bool],
-    eps: f64,
-    max_sweeps: usize,
-) -> Reachability {
-    let n = m.num_states();
-    let preds = predecessors(m);
-    let can = can_reach_with(m, target, &preds);
-    let prob1 = prob1_with(m, target, &preds);
-    let maybe: Vec<bool> = (0..n).map(|x| can[x] && !prob1[x]).collect();
-    // Quotient: every MEC of the undecided states becomes one node.
-    const NONE: u32 = u32::MAX;
-    let mut node = vec![NONE; n];
-    let mut internal = vec![false; m.num_choices()];
-    let mut n_nodes = 0u32;
-    for mec in mec_decomposition(m, Some(&maybe)) {
-        for &x in &mec.states {
-            node[x as usize] = n_nodes;
-        }
-        for &c in &mec.choices {
-            internal[c as usize] = true;
-        }
-        n_nodes += 1;
-    }
-    for x in 0..n {
-        if maybe[x] && node[x] == NONE {
-            node[x] = n_nodes;
+/// No quotient node: the state is decided (probability 0 or 1).
+const NONE: u32 = u32::MAX;
+
+/// The undecided states with every MEC collapsed to one node, nodes numbered in sweep order
+/// (by distance to the target), and each node's choices that leave its MEC.
+struct Quotient {
+    node: Vec<u32>,
+    node_start: Vec<u32>,
+    node_choices: Vec<u32>,
+}
+
+impl Quotient {
+    fn of(m: &ExplicitModel, target: &[bool], preds: &Preds, maybe: &[bool]) -> Quotient {
+        let n = m.num_states();
+        let mut node = vec![NONE; n];
+        let mut internal = vec![false; m.num_choices()];
+        let mut n_nodes = 0u32;
+        for mec in mec_decomposition(m, Some(maybe)) {
+            for &x in &mec.states {
+                node[x as usize] = n_nodes;
+            }
+            for &c in &mec.choices {
+                internal[c as usize] = true;
+            }
             n_nodes += 1;
         }
-    }
-    // Node choices, ordered by distance to the target so that Gauss–Seidel sweeps carry
-    // values outwards in one pass where the graph allows.
-    let order = bfs_order(m, target, &preds, &maybe);
-    let mut node_start = vec![0u32; n_nodes as usize + 1];
-    let mut node_choices: Vec<u32> = Vec::new();
-    {
+        for x in 0..n {
+            if maybe[x] && node[x] == NONE {
+                node[x] = n_nodes;
+                n_nodes += 1;
+            }
+        }
+        // Ordered by distance to the target so that Gauss–Seidel sweeps carry values
+        // outwards in one pass where the graph allows.
+        let order = bfs_order(m, target, preds, maybe);
         let mut per_node: Vec<Vec<u32>> = vec![Vec::new(); n_nodes as usize];
         for x in 0..n as u32 {
             if maybe[x as usize] {
@@ -192,55 +188,91 @@ pub fn max_reachability(
         for (i, &k) in node_order.iter().enumerate() {
             renum[k as usize] = i as u32;
         }
-        for x in 0..n {
-            if node[x] != NONE {
-                node[x] = renum[node[x] as usize];
-            }
+        for x in node.iter_mut().filter(|x| **x != NONE) {
+            *x = renum[*x as usize];
         }
+        let mut node_start = vec![0u32; n_nodes as usize + 1];
+        let mut node_choices: Vec<u32> = Vec::new();
         for (i, &k) in node_order.iter().enumerate() {
             node_choices.extend_from_slice(&per_node[k as usize]);
             node_start[i + 1] = node_choices.len() as u32;
         }
+        Quotient {
+            node,
+            node_start,
+            node_choices,
+        }
     }
-    let mut lo = vec![0.0f64; n_nodes as usize];
-    let mut hi = vec![1.0f64; n_nodes as usize];
-    let fixed = |x: u32| if prob1[x as usize] { 1.0 } else { 0.0 };
-    let eval = |v: &[f64], c: usize| -> f64 {
-        m.successors(c)
-            .map(|(t, p)| {
-                let k = node[t as usize];
-                p * if k == NONE { fixed(t) } else { v[k as usize] }
-            })
-            .sum()
-    };
-    let mut sweeps = 0usize;
-    let mut converged = n_nodes == 0;
-    while !converged && sweeps < max_sweeps {
-        sweeps += 1;
-        let mut gap = 0.0f64;
-        for k in 0..n_nodes as usize {
-            let cs = node_start[k] as usize..node_start[k + 1] as usize;
-            let (mut bl, mut bh) = (0.0f64, 0.0f64);
-            for &c in &node_choices[cs] {
-                bl = bl.max(eval(&lo, c as usize));
-                bh = bh.max(eval(&hi, c as usize));
+
+    fn len(&self) -> usize {
+        self.node_start.len() - 1
+    }
+
+    /// Interval iteration on the nodes: `(lower, upper, sweeps, converged)`.
+    fn iterate(
+        &self,
+        m: &ExplicitModel,
+        prob1: &[bool],
+        eps: f64,
+        max_sweeps: usize,
+    ) -> (Vec<f64>, Vec<f64>, usize, bool) {
+        let n_nodes = self.len();
+        let mut lo = vec![0.0f64; n_nodes];
+        let mut hi = vec![1.0f64; n_nodes];
+        let eval = |v: &[f64], c: usize| -> f64 {
+            m.successors(c)
+                .map(|(t, p)| p * self.value(v, prob1, t as usize))
+                .sum()
+        };
+        let mut sweeps = 0usize;
+        let mut converged = n_nodes == 0;
+        while !converged && sweeps < max_sweeps {
+            sweeps += 1;
+            let mut gap = 0.0f64;
+            for k in 0..n_nodes {
+                let cs = self.node_start[k] as usize..self.node_start[k + 1] as usize;
+                let (mut bl, mut bh) = (0.0f64, 0.0f64);
+                for &c in &self.node_choices[cs] {
+                    bl = bl.max(eval(&lo, c as usize));
+                    bh = bh.max(eval(&hi, c as usize));
+                }
+                // Bounds only ever tighten: keeps them sound under rounding.
+                lo[k] = lo[k].max(bl);
+                hi[k] = hi[k].min(bh).max(lo[k]);
+                gap = gap.max(hi[k] - lo[k]);
             }
-            // Bounds only ever tighten: keeps them sound under rounding.
-            lo[k] = lo[k].max(bl);
-            hi[k] = hi[k].min(bh).max(lo[k]);
-            gap = gap.max(hi[k] - lo[k]);
+            converged = gap <= 2.0 * eps;
         }
-        converged = gap <= 2.0 * eps;
+        (lo, hi, sweeps, converged)
     }
-    let value_of = |v: &[f64], x: usize| -> f64 {
-        if node[x] == NONE {
-            fixed(x as u32)
-        } else {
-            v[node[x] as usize]
+
+    /// The value of state `x`: its node's, or 1/0 when decided.
+    #[inline]
+    fn value(&self, v: &[f64], prob1: &[bool], x: usize) -> f64 {
+        match self.node[x] {
+            NONE => f64::from(u8::from(prob1[x])),
+            k => v[k as usize],
         }
-    };
-    let lower: Vec<f64> = (0..n).map(|x| value_of(&lo, x)).collect();
-    let upper: Vec<f64> = (0..n).map(|x| value_of(&hi, x)).collect();
+    }
+}
+
+/// Maximal probability of reaching `target` from every state, within `2 eps` (lower and
+/// upper bounds), and a maximizing scheduler; at most `max_sweeps` sweeps.
+pub fn max_reachability(
+    m: &ExplicitModel,
+    target: &[bool],
+    eps: f64,
+    max_sweeps: usize,
+) -> Reachability {
+    let n = m.num_states();
+    let preds = predecessors(m);
+    let can = can_reach_with(m, target, &preds);
+    let prob1 = prob1_with(m, target, &preds);
+    let maybe: Vec<bool> = (0..n).map(|x| can[x] && !prob1[x]).collect();
+    let q = Quotient::of(m, target, &preds, &maybe);
+    let (lo, hi, sweeps, converged) = q.iterate(m, &prob1, eps, max_sweeps);
+    let lower: Vec<f64> = (0..n).map(|x| q.value(&lo, &prob1, x)).collect();
+    let upper: Vec<f64> = (0..n).map(|x| q.value(&hi, &prob1, x)).collect();
     let strategy = scheduler(m, target, &preds, &lower, &upper, &can);
     let prob0 = can.iter().map(|&c| !c).collect();
     Reachability {

@@ -94,6 +94,23 @@ impl Product {
         Product::from_json_value(&v)
     }
 
+    /// Whether `other` has the same MDP, automaton, mode and hard task, whatever its reward
+    /// parameters (a policy of one then acts on the other).
+    pub fn same_task(&self, other: &Product) -> bool {
+        let strip = |p: &Product| {
+            let mut v = p.to_json_value();
+            if let Some(m) = v.as_object_mut() {
+                m.remove("reward");
+                m.remove("max_pairs");
+            }
+            if let Some(h) = v.get_mut("hard").and_then(|h| h.as_object_mut()) {
+                h.remove("penalty");
+            }
+            v
+        };
+        std::ptr::eq(self, other) || strip(self) == strip(other)
+    }
+
     /// Whether `other` was built from the same MDP, automaton, hard task and parameters
     /// (the test behind checkpoint resumes, policy-product checks and `==` in Python).
     pub fn same_as(&self, other: &Product) -> bool {
