@@ -1,4 +1,5 @@
-"""The learning subcommands of ``ldgba-rl``: ``train SCENARIO.toml`` and ``demo``."""
+"""The learning subcommands of ``ldgba-rl``: ``train SCENARIO.toml`` (or ``train MODEL
+--formula PHI``) and ``demo``."""
 
 from __future__ import annotations
 
@@ -9,9 +10,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TextIO
 
-from ldgba_rl import run, scenarios
+from ldgba_rl import _toml, model_cli, models, run, scenarios
+from ldgba_rl._ldgba import param_specs
 from ldgba_rl.run import RunFolderError
-from ldgba_rl.scenario import REWARDS, Scenario
+from ldgba_rl.scenario import REWARDS, Scenario, ScenarioError
 from ldgba_rl.training import TrainingInterrupted, TrainResult
 
 if sys.version_info >= (3, 11):
@@ -19,7 +21,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on 3.10 only
     import tomli as tomllib
 
-__all__ = ["RunFolderError", "add_demo", "add_train"]
+__all__ = ["RunFolderError", "add_demo", "add_train", "model_scenario"]
 
 EXIT_INTERRUPTED = 130
 
@@ -60,12 +62,17 @@ def add_train(sub: Any, positive_int: Callable[[str], int]) -> None:
     """Register ``train``."""
     p = sub.add_parser(
         "train",
-        help="learn a policy for a scenario",
-        description="Learn a policy for a scenario file and write a run folder: config.toml, "
-        "policy.json, stats.npz, report.json and PNG plots.",
+        help="learn a policy for a scenario, or for a model file and a formula",
+        description="Learn a policy for a scenario file (or for a model file and --formula) "
+        "and write a run folder: config.toml, policy.json, stats.npz, report.json and PNG plots.",
     )
-    p.add_argument("scenario", metavar="SCENARIO.toml",
-                   help="a scenario file, or the name of a shipped one (case1, ..., table1_40)")
+    p.add_argument("scenario", metavar="SCENARIO.toml|MODEL",
+                   help="a scenario file, the name of a shipped one (case1, ..., table1_40), or "
+                   "a model file (.json, .drn, .tra, .prism/.nm/.pm, .jani) with --formula")
+    p.add_argument("--formula", metavar="PHI",
+                   help="the LTL task, for a model file (the scenario's [train] defaults apply)")
+    p.add_argument("--hard", metavar="PHI", help="a hard safety task, for a model file")
+    model_cli.add_model_options(p)
     p.add_argument("--episodes", type=positive_int, metavar="N", help="override [train] episodes")
     p.add_argument("--seed", type=_seed, metavar="S", help="override [train] seed")
     p.add_argument("--reward", choices=REWARDS,
@@ -111,6 +118,54 @@ def _load(name: str) -> Scenario:
     return Scenario.from_toml(scenarios.find(name))
 
 
+def _is_model(name: str, args: argparse.Namespace) -> bool:
+    """Whether the positional argument of ``train`` names a model file, not a scenario."""
+    if args.model_format is not None:
+        return True
+    suffix = scenarios.find(name).suffix.lower()
+    return suffix != ".toml" and (suffix in models.EXTENSIONS or args.formula is not None)
+
+
+def model_scenario(path: str | Path, formula: str, *, format: str | None = None,
+                   constants: str | None = None, labels: list[str] | None = None,
+                   hard: str | None = None) -> Scenario:
+    """A scenario built in memory for a model file and a formula: ``[mdp] kind`` by the file's
+    format, ``file`` (absolute, so the run folder's ``config.toml`` reruns it), ``constants``
+    and ``labels``; ``[train]`` at its defaults (``episodes`` and ``horizon`` included)."""
+    p = Path(path)
+    if not p.is_file():
+        raise ScenarioError("no such model file", str(p))
+    kind = models.format_of(p, format)
+    mdp: dict[str, Any] = {"kind": kind, "file": str(p.resolve())}
+    if constants:
+        mdp["constants"] = constants
+    if labels:
+        mdp["labels"] = labels
+    doc: dict[str, Any] = {"name": p.stem, "formula": formula}
+    if hard is not None:
+        doc["hard"] = hard
+    # A scenario file must say how long it trains; here the parameter table's defaults.
+    train = {s["name"]: s["default"] for s in param_specs() if s["name"] in ("episodes", "horizon")}
+    doc.update({"mdp": mdp, "train": train})
+    return Scenario.from_text(_toml.dumps(doc), source=str(p), name=p.stem)
+
+
+def _train_scenario(args: argparse.Namespace) -> Scenario:
+    """The scenario ``train`` runs: the file or shipped name, or one built for a model file."""
+    if not _is_model(args.scenario, args):
+        extra = [f for f, v in (("--formula", args.formula), ("--hard", args.hard),
+                                ("--const", args.const), ("--labels", args.labels)) if v]
+        if extra:
+            raise ScenarioError(f"{', '.join(extra)}: only for a model file; a scenario sets "
+                                "its task and model in the file", args.scenario)
+        return _load(args.scenario)
+    if args.formula is None:
+        raise ScenarioError("training on a model file needs --formula PHI", args.scenario)
+    labels = [a.strip() for a in args.labels.split(",") if a.strip()] if args.labels else None
+    return model_scenario(args.scenario, args.formula, format=args.model_format,
+                          constants=",".join(args.const) or None, labels=labels, hard=args.hard)
+
+
 def _train(scenario: Scenario, progress: bool, checkpoint: str | None = None,
            checkpoint_every: int | None = None, resume: str | None = None,
            ) -> tuple[TrainResult, bool]:
@@ -125,7 +180,7 @@ def _train(scenario: Scenario, progress: bool, checkpoint: str | None = None,
 
 
 def _run_train(args: argparse.Namespace, out: TextIO) -> int:
-    base = _load(args.scenario)
+    base = _train_scenario(args)
     scenario = base.with_overrides(args.episodes, args.seed, args.reward, args.beta)
     if args.set:
         scenario = scenario.with_params(dict(args.set))

@@ -20,6 +20,7 @@ from typing import Any, Literal, Union
 from ldgba_rl._ldgba import MDP, MdpError, export_mdp
 
 __all__ = [
+    "EXTENSIONS",
     "FORMATS",
     "format_of",
     "from_jani",
@@ -32,7 +33,8 @@ __all__ = [
 #: The input formats, as ``load_model(format=...)`` and ``--model-format`` name them.
 FORMATS = ("json", "drn", "explicit", "prism", "jani")
 
-_EXTENSIONS = {
+#: The file extensions :func:`format_of` knows, and the format of each.
+EXTENSIONS = {
     ".json": "json",
     ".drn": "drn",
     ".tra": "explicit",
@@ -55,11 +57,11 @@ def format_of(path: str | os.PathLike[str], format: str | None = None) -> str:
             raise MdpError(f"unknown model format {format!r}; the formats are {', '.join(FORMATS)}")
         return format
     suffix = Path(path).suffix.lower()
-    if suffix not in _EXTENSIONS:
-        known = ", ".join(_EXTENSIONS)
+    if suffix not in EXTENSIONS:
+        known = ", ".join(EXTENSIONS)
         raise MdpError(f"{os.fspath(path)}: cannot tell the model format from the extension "
                        f"{suffix or '(none)'!r} (known: {known}); give it with --model-format")
-    return _EXTENSIONS[suffix]
+    return EXTENSIONS[suffix]
 
 
 def load_model(path: str | os.PathLike[str], format: str | None = None,
