@@ -224,6 +224,17 @@ def _instantiate(storm: Any, path: Path, model: Any, constants: Constants) -> An
     return model
 
 
+def _builder_options(storm: Any) -> Any:
+    """What the core reads of Storm's model: every label, the choice labels (action names) and
+    the state valuations (state names).  Not ``build_full``, whose choice origins and the rest
+    double the build and export time of a large model (516k states: 22 s against 13 s)."""
+    options = storm.BuilderOptions()
+    options.set_build_all_labels()
+    options.set_build_choice_labels()
+    options.set_build_state_valuations()
+    return options
+
+
 def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str] | None) -> MDP:
     """Build the explicit model with Storm, export it as DRN, read that with the core."""
     storm = _stormpy()
@@ -235,7 +246,7 @@ def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str]
     model = _instantiate(storm, path, model, constants)
     try:
         with _quiet(storm):
-            built = storm.build_model(model, options=storm.BuilderOptions(build_full=True))
+            built = storm.build_model(model, options=_builder_options(storm))
     except Exception as e:
         raise MdpError(f"{path}: Storm cannot build the model: {_storm_message(e)}") from None
     kind = _type_name(built.model_type)
