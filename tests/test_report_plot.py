@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import builtins
+import json
 from pathlib import Path
 from typing import Any
 
@@ -69,3 +70,26 @@ def test_missing_matplotlib_is_a_clear_import_error(monkeypatch: pytest.MonkeyPa
     assert not plot.available()
     with pytest.raises(ImportError, match=r"pip install 'ldgba-rl\[plot\]'"):
         plot.plot_learning_curves({"return": np.zeros(3)}, "x.png")
+
+
+def _chain(n: int) -> MDP:
+    """A generic (non-grid) MDP of `n` states: a ring with a goal every tenth state."""
+    transitions = [[s, "next", (s + 1) % n, 0.9] for s in range(n)]
+    transitions += [[s, "next", s, 0.1] for s in range(n)]
+    transitions += [[s, "stay", s, 1.0] for s in range(n)]
+    labels = [[s, ["goal"], 1.0] for s in range(0, n, 10)]
+    return MDP.from_json(json.dumps({"aps": ["goal"], "num_states": n, "initial_state": 0,
+                                     "transitions": transitions, "labels": labels}))
+
+
+def test_a_large_generic_model_plots_the_visited_states(tmp_path: Path) -> None:
+    from ldgba_rl import Automaton, RelaxedProduct
+
+    mdp = _chain(500)
+    assert plot.trajectory_kind(mdp) == "visits"
+    assert plot.trajectory_kind(_chain(20)) == "regions"
+    r = train(RelaxedProduct(mdp, Automaton.from_ltl("GF goal")), episodes=20, horizon=50, seed=0,
+              progress=False)
+    roll = r.policy.rollout(1000, 0)
+    assert is_png(plot.plot_trajectory(r.policy, roll, tmp_path / "v.png"))
+    assert is_png(plot.plot_visits(mdp, tmp_path / "w.png", roll, steps=50, cap=5))

@@ -71,6 +71,10 @@ def test_train_on_a_drn_file(tmp_path: Path, cli: Callable[..., Any]) -> None:
     report = json.loads((tmp_path / "run" / "report.json").read_text())
     assert report["scenario"] == "m" and report["formula"] == "F goal"
     assert report["exact"]["max_p_phi"] == pytest.approx(0.5)
+    assert report["exact_skipped"] is None
+    assert set(report["timings"]) == {"load", "product", "train", "exact", "report", "plots"}
+    assert all(v >= 0 for v in report["timings"].values())
+    assert report["plots"]["trajectory_kind"] == "regions" or "skipped" in report["plots"]
     config = tomllib.loads((tmp_path / "run" / "config.toml").read_text())
     assert config["mdp"]["kind"] == "drn" and config["train"]["episodes"] == 200
     # The run folder's config.toml reruns the run.
@@ -109,3 +113,21 @@ def test_train_errors_are_one_line(tmp_path: Path, cli: Callable[..., Any], args
     assert r.returncode == 2, (r.stdout, r.stderr)
     assert message in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert not (tmp_path / "runs").exists()
+
+
+def test_report_says_why_the_exact_block_is_missing(tmp_path: Path,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    from ldgba_rl import run
+
+    sc = model_scenario(_write(tmp_path, "m.drn", DRN), "F goal").with_overrides(episodes=20)
+    result = sc.train(progress=False)
+    monkeypatch.setattr(run, "EXACT_AUTO_LIMIT", 1)
+    folder = tmp_path / "run"
+    folder.mkdir()
+    rep = run.write(folder, sc, result, say=lambda _: None, exact="auto", timings={"train": 1.0})
+    assert rep["exact"] is None and "more than the automatic limit of 1" in rep["exact_skipped"]
+    on_disk = json.loads((folder / "report.json").read_text())
+    assert on_disk["exact_skipped"] == rep["exact_skipped"]
+    assert on_disk["timings"]["train"] == 1.0 and "plots" in on_disk["timings"]
+    assert run.exact_skipped(result, "never") == "--exact never"
+    assert run.exact_skipped(result, "always") is None

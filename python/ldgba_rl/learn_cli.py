@@ -6,15 +6,16 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TextIO
 
 from ldgba_rl import _toml, model_cli, models, run, scenarios
-from ldgba_rl._ldgba import param_specs
+from ldgba_rl._ldgba import RelaxedProduct, param_specs
 from ldgba_rl.run import RunFolderError
 from ldgba_rl.scenario import REWARDS, Scenario, ScenarioError
-from ldgba_rl.training import TrainingInterrupted, TrainResult
+from ldgba_rl.training import TrainingInterrupted, TrainResult, train
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -168,11 +169,15 @@ def _train_scenario(args: argparse.Namespace) -> Scenario:
 
 def _train(scenario: Scenario, progress: bool, checkpoint: str | None = None,
            checkpoint_every: int | None = None, resume: str | None = None,
-           ) -> tuple[TrainResult, bool]:
-    """Train with the scenario's parameters; (result, interrupted)."""
+           product: RelaxedProduct | None = None) -> tuple[TrainResult, bool]:
+    """Train with the scenario's parameters (on `product` if built already); (result,
+    interrupted)."""
+    options = {"checkpoint": checkpoint, "checkpoint_every": checkpoint_every, "resume": resume}
     try:
-        result = scenario.train(progress=progress, checkpoint=checkpoint,
-                                checkpoint_every=checkpoint_every, resume=resume)
+        if product is None:
+            result = scenario.train(progress=progress, **options)
+        else:
+            result = train(product, progress=progress, **scenario.learner_params(), **options)
     except TrainingInterrupted as e:
         assert e.result is not None
         return e.result, True
@@ -187,12 +192,20 @@ def _run_train(args: argparse.Namespace, out: TextIO) -> int:
     seed = scenario.train_params["seed"]
     folder = Path(args.out) if args.out else Path("runs") / f"{scenario.name}-{seed}"
     # The product is built before the folder is made, so a bad scenario leaves nothing behind.
-    scenario.product()
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    mdp = scenario.mdp()
+    timings["load"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    product = scenario.product(mdp=mdp)
+    timings["product"] = time.perf_counter() - t0
     run.prepare(folder, args.force or args.resume is not None)
+    t0 = time.perf_counter()
     result, interrupted = _train(scenario, not args.no_progress, args.checkpoint,
-                                 args.checkpoint_every, args.resume)
+                                 args.checkpoint_every, args.resume, product)
+    timings["train"] = time.perf_counter() - t0
     rep = run.write(folder, scenario, result, say=lambda line: print(line, file=out),
-                    exact=args.exact)
+                    exact=args.exact, timings=timings)
     roll = rep["rollout"]
     print(
         f"{scenario.name}: {result.episodes} episodes, {result.steps} steps in "
@@ -203,6 +216,9 @@ def _run_train(args: argparse.Namespace, out: TextIO) -> int:
     )
     if rep["exact"] is not None:
         print(_exact_line(rep["exact"]), file=out)
+    else:
+        print(f"exact analysis skipped: {rep['exact_skipped']}", file=out)
+    print("times: " + ", ".join(f"{k} {v:.2f} s" for k, v in rep["timings"].items()), file=out)
     print(f"wrote {folder}", file=out)
     if interrupted:
         # config.toml keeps the configured total: the ε schedule depends on it.

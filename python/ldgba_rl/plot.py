@@ -202,13 +202,89 @@ def plot_regions(
     return _save(fig, path)
 
 
+REGION_PLOT_LIMIT = 60
+"""Largest generic (non-grid) MDP that :func:`plot_trajectory` draws whole, as a region graph;
+beyond it the plot shows only the states the rollout visits (:func:`plot_visits`)."""
+
+VISIT_CAP = 40
+"""Most states :func:`plot_visits` shows (the most visited of the rollout's first steps)."""
+
+
+def trajectory_kind(mdp: MDP) -> str:
+    """What :func:`plot_trajectory` draws for `mdp`: ``"grid"``, ``"regions"`` (every state,
+    up to :data:`REGION_PLOT_LIMIT`) or ``"visits"`` (the states a rollout visits)."""
+    if mdp.num_states <= REGION_PLOT_LIMIT:
+        return "grid" if grid_cells(mdp) is not None else "regions"
+    # A large model's state names are read only when it might be a grid (first name).
+    if _GRID_NAME.match(mdp.state_names[0]) and grid_cells(mdp) is not None:
+        return "grid"
+    return "visits"
+
+
+def plot_visits(
+    mdp: MDP,
+    path: str | Path,
+    rollout: Mapping[str, np.ndarray],
+    *,
+    steps: int = 300,
+    cap: int = VISIT_CAP,
+    title: str | None = None,
+) -> Path:
+    """The first `steps` steps of a rollout as a trace over the states it visits: one row per
+    state (the `cap` most visited, in the order first reached; the others in one row
+    "other"), one dot per step coloured by the step's APs. Touches only the visited states,
+    so it costs the same on a model of any size."""
+    n = min(steps, len(rollout["s"]))
+    seq = [int(x) for x in rollout["s"][:n]]
+    counts = Counter(seq)
+    shown = {s for s, _ in counts.most_common(cap)}
+    order: dict[int, int] = {}
+    for s in seq:
+        if s in shown and s not in order:
+            order[s] = len(order)
+    other = len(order)
+    ys = np.array([order.get(s, other) for s in seq], dtype=np.float64)
+    names = mdp.state_names
+    colours = _colours(mdp.aps)
+    fig = _figure(figsize=(10, max(3.0, 0.22 * (len(order) + 1) + 1.5)), layout="constrained")
+    ax = fig.subplots()
+    ax.plot(np.arange(n), ys, color="0.6", lw=0.8, zorder=1)
+    point_colours = []
+    for s in seq:
+        probs = _ap_probabilities(mdp, s)
+        aps = [a for a in probs if a not in ("init", "deadlock")]
+        point_colours.append(colours[max(aps, key=lambda a: probs[a])] if aps else (0.3, 0.3, 0.3, 1))
+    ax.scatter(np.arange(n), ys, c=point_colours, s=14, zorder=2)
+    rows = [names[s] for s in order] + (["other"] if len(counts) > len(order) else [])
+    ax.set_yticks(np.arange(len(rows)), [r if len(r) <= 40 else r[:37] + "..." for r in rows],
+                  fontsize=6 if len(rows) > 20 else 8)
+    ax.set_ylim(len(rows) - 0.5, -0.5)
+    ax.set_xlabel("step")
+    ax.grid(alpha=0.3)
+    from matplotlib.lines import Line2D
+
+    used = sorted({a for s in set(seq) for a in _ap_probabilities(mdp, s)}
+                  & set(colours) - {"init", "deadlock"})
+    handles = [Line2D([], [], ls="", marker="o", color=colours[a], label=a) for a in used]
+    if handles:
+        ax.legend(handles=handles, fontsize=7, loc="upper right")
+    what = (f"first {n} steps over {len(counts)} of {mdp.num_states} states"
+            f"{f', the {len(order)} most visited shown' if len(counts) > len(order) else ''}")
+    ax.set_title(f"{title}\n({what})" if title else what, fontsize=10)
+    return _save(fig, path)
+
+
 def plot_trajectory(
     policy: Policy, rollout: Mapping[str, np.ndarray], path: str | Path, **kwargs: Any
 ) -> Path:
-    """The rollout on its MDP: :func:`plot_grid` for grids, :func:`plot_regions` otherwise."""
+    """The rollout on its MDP, as :func:`trajectory_kind` says: :func:`plot_grid` for grids,
+    :func:`plot_regions` for small generic models, :func:`plot_visits` for the others."""
     mdp = policy.product.mdp
-    if grid_cells(mdp) is not None:
+    kind = trajectory_kind(mdp)
+    if kind == "grid":
         return plot_grid(mdp, path, rollout, **kwargs)
+    if kind == "visits":
+        return plot_visits(mdp, path, rollout, **kwargs)
     kwargs.pop("steps", None)
     return plot_regions(mdp, path, rollout, **kwargs)
 
