@@ -289,6 +289,10 @@ def plot_trajectory(
     return plot_regions(mdp, path, rollout, **kwargs)
 
 
+CURVE_POINTS = 4000
+"""Most points per line of :func:`plot_learning_curves` (the rolling mean is of every episode)."""
+
+
 def plot_learning_curves(
     stats: Mapping[str, np.ndarray],
     path: str | Path,
@@ -297,18 +301,21 @@ def plot_learning_curves(
     title: str | None = None,
 ) -> Path:
     """Per-episode return, earning (accepting) moves, violation cost and completed rounds,
-    each with its rolling mean over `window` episodes (default: 1 % of the run)."""
+    each with its rolling mean over `window` episodes (default: 1 % of the run); runs of more
+    than :data:`CURVE_POINTS` episodes are drawn at every k-th episode."""
     n = len(stats["return"])
     window = window or max(1, n // 100)
     fig = _figure(figsize=(10, 6), layout="constrained")
     axes = fig.subplots(2, 2, sharex=True).ravel()
     panels = [("return", "return"), ("accepting", "accepting rewards (earning moves)"),
               ("violation", "violation cost"), ("rounds", "rounds completed")]
-    episodes = np.arange(1, n + 1)
+    # Every `stride`-th episode: a line of more points than pixels shows nothing more.
+    stride = max(1, math.ceil(n / CURVE_POINTS))
+    episodes = np.arange(1, n + 1)[::stride]
     for ax, (key, label) in zip(axes, panels):
         values = np.asarray(stats[key], dtype=np.float64)
-        ax.plot(episodes, values, color="0.75", lw=0.5)
-        ax.plot(episodes, rolling_mean(values, window), color="C0", lw=1.5,
+        ax.plot(episodes, values[::stride], color="0.75", lw=0.5)
+        ax.plot(episodes, rolling_mean(values, window)[::stride], color="C0", lw=1.5,
                 label=f"rolling mean ({window} episodes)")
         ax.set_title(label, fontsize=10)
         ax.grid(alpha=0.3)
