@@ -252,7 +252,7 @@ def plot_visits(
     point_colours = []
     for s in seq:
         probs = _ap_probabilities(mdp, s)
-        aps = [a for a in probs if a not in ("init", "deadlock")]
+        aps = [a for a in probs if a != "init"]
         point_colours.append(colours[max(aps, key=lambda a: probs[a])] if aps else (0.3, 0.3, 0.3, 1))
     ax.scatter(np.arange(n), ys, c=point_colours, s=14, zorder=2)
     rows = [names[s] for s in order] + (["other"] if len(counts) > len(order) else [])
@@ -264,7 +264,7 @@ def plot_visits(
     from matplotlib.lines import Line2D
 
     used = sorted({a for s in set(seq) for a in _ap_probabilities(mdp, s)}
-                  & set(colours) - {"init", "deadlock"})
+                  & set(colours) - {"init"})
     handles = [Line2D([], [], ls="", marker="o", color=colours[a], label=a) for a in used]
     if handles:
         ax.legend(handles=handles, fontsize=7, loc="upper right")
