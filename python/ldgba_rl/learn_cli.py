@@ -172,12 +172,14 @@ def _train(scenario: Scenario, progress: bool, checkpoint: str | None = None,
            product: RelaxedProduct | None = None) -> tuple[TrainResult, bool]:
     """Train with the scenario's parameters (on `product` if built already); (result,
     interrupted)."""
-    options = {"checkpoint": checkpoint, "checkpoint_every": checkpoint_every, "resume": resume}
     try:
         if product is None:
-            result = scenario.train(progress=progress, **options)
+            result = scenario.train(progress=progress, checkpoint=checkpoint,
+                                    checkpoint_every=checkpoint_every, resume=resume)
         else:
-            result = train(product, progress=progress, **scenario.learner_params(), **options)
+            result = train(product, progress=progress, checkpoint=checkpoint,
+                           checkpoint_every=checkpoint_every, resume=resume,
+                           **scenario.learner_params())
     except TrainingInterrupted as e:
         assert e.result is not None
         return e.result, True
