@@ -20,6 +20,7 @@ from typing import Any, Literal, Union
 from ldgba_rl._ldgba import MDP, MdpError, export_mdp
 
 __all__ = [
+    "EXTENSIONS",
     "FORMATS",
     "format_of",
     "from_jani",
@@ -32,7 +33,8 @@ __all__ = [
 #: The input formats, as ``load_model(format=...)`` and ``--model-format`` name them.
 FORMATS = ("json", "drn", "explicit", "prism", "jani")
 
-_EXTENSIONS = {
+#: The file extensions :func:`format_of` knows, and the format of each.
+EXTENSIONS = {
     ".json": "json",
     ".drn": "drn",
     ".tra": "explicit",
@@ -55,11 +57,11 @@ def format_of(path: str | os.PathLike[str], format: str | None = None) -> str:
             raise MdpError(f"unknown model format {format!r}; the formats are {', '.join(FORMATS)}")
         return format
     suffix = Path(path).suffix.lower()
-    if suffix not in _EXTENSIONS:
-        known = ", ".join(_EXTENSIONS)
+    if suffix not in EXTENSIONS:
+        known = ", ".join(EXTENSIONS)
         raise MdpError(f"{os.fspath(path)}: cannot tell the model format from the extension "
                        f"{suffix or '(none)'!r} (known: {known}); give it with --model-format")
-    return _EXTENSIONS[suffix]
+    return EXTENSIONS[suffix]
 
 
 def load_model(path: str | os.PathLike[str], format: str | None = None,
@@ -222,6 +224,17 @@ def _instantiate(storm: Any, path: Path, model: Any, constants: Constants) -> An
     return model
 
 
+def _builder_options(storm: Any) -> Any:
+    """What the core reads of Storm's model: every label, the choice labels (action names) and
+    the state valuations (state names).  Not ``build_full``, whose choice origins and the rest
+    double the build and export time of a large model (516k states: 22 s against 13 s)."""
+    options = storm.BuilderOptions()
+    options.set_build_all_labels()
+    options.set_build_choice_labels()
+    options.set_build_state_valuations()
+    return options
+
+
 def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str] | None) -> MDP:
     """Build the explicit model with Storm, export it as DRN, read that with the core."""
     storm = _stormpy()
@@ -233,7 +246,7 @@ def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str]
     model = _instantiate(storm, path, model, constants)
     try:
         with _quiet(storm):
-            built = storm.build_model(model, options=storm.BuilderOptions(build_full=True))
+            built = storm.build_model(model, options=_builder_options(storm))
     except Exception as e:
         raise MdpError(f"{path}: Storm cannot build the model: {_storm_message(e)}") from None
     kind = _type_name(built.model_type)
