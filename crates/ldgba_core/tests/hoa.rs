@@ -500,40 +500,139 @@ State: 2
 fn errors_point_at_the_offending_token() {
     let h = "HOA: v1\nStates: 2\nStart: 0\nAP: 2 \"a\" \"b\"\nAcceptance: 2 Inf(0)&Inf(1)\n";
     let cases: Vec<(String, &str, &str)> = vec![
-        (format!("{h}Start: 0 & 1\n--BODY--\n--END--"), "& 1", "alternating"),
-        (format!("{h}--BODY--\nState: 0\n[0] 1&0\n--END--"), "&0", "alternating"),
-        (format!("{h}--BODY--\nState: 0\n[0] 2\n--END--"), "2\n--END", "unknown state 2"),
-        (format!("{h}--BODY--\nState: 0\n[0] 1 {{0 2}}\n--END--"), "2}", "acceptance set 2"),
-        (format!("{h}--BODY--\nState: 0\n[0 & !2] 1\n--END--"), "2]", "AP index 2"),
-        (format!("{h}--BODY--\nState: 0\nState: 0\n--END--"), "0\n--END", "defined twice"),
-        (format!("{h}--BODY--\nState: 0\n[@x] 0\n--END--"), "@x", "undefined alias"),
-        (format!("{h}--BODY--\nState: 0\n[0] 0\n"), "", "expected 'State:' or '--END--'"),
-        (format!("{h}--BODY--\nState: 0 0 0 0\n--END--"), "0 0 0 0\n", "3 implicitly"),
-        (format!("{h}--BODY--\nState: 0 0 [0] 0\n--END--"), "[0] 0\n--", "labelled edge after"),
-        (format!("{h}--BODY--\nState: 0 [0] 0 1\n--END--"), "1\n--END", "unlabelled edge"),
-        (format!("{h}--BODY--\nState: [0] 0 [0] 0\n--END--"), "[0] 0\n--", "edge label in a state"),
-        (format!("{h}--BODY--\nState: 0\n[0 | ] 0\n--END--"), "] 0", "label expression"),
-        (format!("{h}--BODY--\nState: 0\n[0 $ 1] 0\n--END--"), "$", "unexpected character"),
-        (format!("{h}name: \"x\"\nname: \"y\"\n--BODY--\n--END--"), "name: \"y", "duplicate"),
-        (format!("{h}--BODY--\nState: 0 /* open\n--END--"), "/* open", "unterminated comment"),
+        (
+            format!("{h}Start: 0 & 1\n--BODY--\n--END--"),
+            "& 1",
+            "alternating",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0\n[0] 1&0\n--END--"),
+            "&0",
+            "alternating",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0\n[0] 2\n--END--"),
+            "2\n--END",
+            "unknown state 2",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0\n[0] 1 {{0 2}}\n--END--"),
+            "2}",
+            "acceptance set 2",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0\n[0 & !2] 1\n--END--"),
+            "2]",
+            "AP index 2",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0\nState: 0\n--END--"),
+            "0\n--END",
+            "defined twice",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0\n[@x] 0\n--END--"),
+            "@x",
+            "undefined alias",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0\n[0] 0\n"),
+            "",
+            "expected 'State:' or '--END--'",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0 0 0 0\n--END--"),
+            "0 0 0 0\n",
+            "3 implicitly",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0 0 [0] 0\n--END--"),
+            "[0] 0\n--",
+            "labelled edge after",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0 [0] 0 1\n--END--"),
+            "1\n--END",
+            "unlabelled edge",
+        ),
+        (
+            format!("{h}--BODY--\nState: [0] 0 [0] 0\n--END--"),
+            "[0] 0\n--",
+            "edge label in a state",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0\n[0 | ] 0\n--END--"),
+            "] 0",
+            "label expression",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0\n[0 $ 1] 0\n--END--"),
+            "$",
+            "unexpected character",
+        ),
+        (
+            format!("{h}name: \"x\"\nname: \"y\"\n--BODY--\n--END--"),
+            "name: \"y",
+            "duplicate",
+        ),
+        (
+            format!("{h}--BODY--\nState: 0 /* open\n--END--"),
+            "/* open",
+            "unterminated comment",
+        ),
         (format!("{h}--BODY--\n --ABORT--\n"), "--ABORT", "aborted"),
         // Complemented sets take a fresh set each (`Inf(!0)` itself is read since v1.1 support).
-        ("HOA: v1\nAcceptance: 64 Inf(!0)\n--BODY--\n--END--".into(), "0)", "complemented"),
-        ("HOA: v1\nAcceptance: 2 Fin(2)\n--BODY--\n--END--".into(), "2)", "acceptance set 2"),
-        ("HOA: v1\nAcceptance: 1 Foo(0)\n--BODY--\n--END--".into(), "Foo", "unknown acceptance"),
-        ("HOA: v1\nAcceptance: 65 t\n--BODY--\n--END--".into(), "65", "more than 64"),
-        ("HOA: v1\nAP: 1 \"a\"\n--BODY--\n--END--".into(), "--BODY", "missing 'Acceptance:'"),
-        ("HOA: v1\nAP: 2 \"a\" \"a\"\nAcceptance: 0 t".into(), "\"a\"\nAcc", "duplicate AP"),
-        ("HOA: v1\nAP: 3 \"a\" \"b\"\nAcceptance: 0 t".into(), "Acceptance", "lists 2 names"),
-        ("HOA: v1\nAlias: @a 3\nAP: 1 \"a\"\nAcceptance: 0 t\n--BODY--".into(), "3\nAP", "AP index 3"),
-        ("HOA: v1\nStates: 1\nStart: 1\nAcceptance: 0 t\n--BODY--".into(), "1\nAcc", "unknown start"),
+        (
+            "HOA: v1\nAcceptance: 64 Inf(!0)\n--BODY--\n--END--".into(),
+            "0)",
+            "complemented",
+        ),
+        (
+            "HOA: v1\nAcceptance: 2 Fin(2)\n--BODY--\n--END--".into(),
+            "2)",
+            "acceptance set 2",
+        ),
+        (
+            "HOA: v1\nAcceptance: 1 Foo(0)\n--BODY--\n--END--".into(),
+            "Foo",
+            "unknown acceptance",
+        ),
+        (
+            "HOA: v1\nAcceptance: 65 t\n--BODY--\n--END--".into(),
+            "65",
+            "more than 64",
+        ),
+        (
+            "HOA: v1\nAP: 1 \"a\"\n--BODY--\n--END--".into(),
+            "--BODY",
+            "missing 'Acceptance:'",
+        ),
+        (
+            "HOA: v1\nAP: 2 \"a\" \"a\"\nAcceptance: 0 t".into(),
+            "\"a\"\nAcc",
+            "duplicate AP",
+        ),
+        (
+            "HOA: v1\nAP: 3 \"a\" \"b\"\nAcceptance: 0 t".into(),
+            "Acceptance",
+            "lists 2 names",
+        ),
+        (
+            "HOA: v1\nAlias: @a 3\nAP: 1 \"a\"\nAcceptance: 0 t\n--BODY--".into(),
+            "3\nAP",
+            "AP index 3",
+        ),
+        (
+            "HOA: v1\nStates: 1\nStart: 1\nAcceptance: 0 t\n--BODY--".into(),
+            "1\nAcc",
+            "unknown start",
+        ),
         ("HOA: v2\n".into(), "v2", "unsupported HOA version"),
         ("States: 1\n".into(), "States", "expected 'HOA:'"),
-        ("HOA: v1\nAcceptance: 0 t\nStates: 2147483647\n--BODY--\n--END--".into(), "--END", "only 0 defined"),
         (
-            "HOA: v1\nAP: 1 \"epsilon\"\nAcceptance: 1 Inf(0)\n--BODY--\nState: 0 {0}\n[0] 0\n--END--".into(),
-            "[0] 0",
-            "cannot carry acceptance marks",
+            "HOA: v1\nAcceptance: 0 t\nStates: 2147483647\n--BODY--\n--END--".into(),
+            "--END",
+            "only 0 defined",
         ),
     ];
     for (text, needle, msg) in cases {

@@ -141,7 +141,10 @@ fn the_epsilon_header_decides() {
     let body = "--BODY--\nState: 0\n[0] 0 {0}\n[!0] 0\n--END--\n";
     let head = "HOA: v1\nStates: 1\nStart: 0\nAP: 1 \"epsilon\"\nAcceptance: 1 Inf(0)\n";
     // Without the item the AP named epsilon is the marker (Mungojerrie's convention) ...
-    assert!(from_hoa(&format!("{head}{body}")).is_err());
+    // (taking the marked ε-loop before each letter sees set 0 infinitely often) ...
+    let a = from_hoa(&format!("{head}{body}")).unwrap();
+    assert!(a.aps.is_empty() && a.states[0].epsilon.is_empty());
+    assert!(accepts_lasso(&a, &[], &[0]));
     // ... `none` makes it an ordinary AP ...
     let a = from_hoa(&format!("{head}ldgba-epsilon: none\n{body}")).unwrap();
     assert_eq!(a.aps, vec!["epsilon"]);
@@ -173,4 +176,64 @@ fn written_header_names_tool_and_semi_determinism() {
         text.contains(" deterministic\n") && !text.contains("semi-"),
         "{text}"
     );
+}
+
+/// Mungojerrie's `knuthYao-ldba.hoa`: a `colored` parity automaton whose ε-edge carries a mark.
+const MARKED_JUMP: &str = r#"HOA: v1
+name: "FG d6"
+States: 3
+Start: 0
+acc-name: parity max odd 2
+Acceptance: 2 Inf(1) | Fin(0)
+AP: 2 "d6" "epsilon"
+properties: complete colored trans-acc
+--BODY--
+State: 0 "start"
+ [t] 0 {0}
+ [1] 1 {0}
+State: 1 "G d6"
+ [0] 1 {1}
+ [!0] 2 {0}
+State: 2 "trap"
+ [t] 2 {0}
+--END--
+"#;
+
+#[test]
+fn marks_on_an_epsilon_edge_between_sccs_are_dropped() {
+    // Taken once by any run: its marks cannot matter, and it stays a jump.
+    let a = from_hoa(MARKED_JUMP).unwrap();
+    assert_eq!(a.aps, vec!["d6".to_string()]);
+    assert_eq!(a.states[0].epsilon, vec![1]);
+    assert!(accepts_lasso(&a, &[0, 0], &[1]));
+    assert!(!accepts_lasso(&a, &[1], &[0, 1]));
+    assert!(!accepts_lasso(&a, &[], &[0]));
+}
+
+#[test]
+fn a_marked_epsilon_edge_inside_an_scc_is_folded() {
+    // 0 -ε{0}-> 1 -[t]-> 0: every word has the run that takes the ε-edge before each
+    // letter, which sees set 0 infinitely often; without the ε-edge's mark none is accepted.
+    let text = "HOA: v1\nStates: 2\nStart: 0\nAP: 2 \"a\" \"epsilon\"\nAcceptance: 1 Inf(0)\n\
+                --BODY--\nState: 0\n[!1] 0\n[1] 1 {0}\nState: 1\n[!1] 0\n--END--\n";
+    let a = from_hoa(text).unwrap();
+    assert!(a.states.iter().all(|s| s.epsilon.is_empty()));
+    for (prefix, cycle) in [(&[][..], &[0u64][..]), (&[1], &[0, 1]), (&[0], &[1])] {
+        assert!(accepts_lasso(&a, prefix, cycle), "{prefix:?} {cycle:?}");
+    }
+    // A mark on the ε-path before the letter counts together with the letter edge's.
+    let text = "HOA: v1\nStates: 3\nStart: 0\nAP: 2 \"a\" \"epsilon\"\n\
+                Acceptance: 2 Inf(0) & Inf(1)\n--BODY--\nState: 0\n[1] 1 {0}\n\
+                State: 1\n[1] 2\nState: 2\n[0&!1] 0 {1}\n--END--\n";
+    let a = from_hoa(text).unwrap();
+    assert!(accepts_lasso(&a, &[], &[1]));
+    assert!(!accepts_lasso(&a, &[1], &[0, 1]));
+    // An ε-cycle reads no letter: not a run, whatever its marks.
+    let text = "HOA: v1\nAP: 1 \"epsilon\"\nAcceptance: 1 Inf(0)\n--BODY--\nState: 0 {0}\n\
+                [0] 0\n--END--\n";
+    let a = from_hoa(text).unwrap();
+    assert!(a
+        .states
+        .iter()
+        .all(|s| s.edges.is_empty() && s.epsilon.is_empty()));
 }

@@ -1,6 +1,7 @@
 //! The body of a HOA automaton: `State:` blocks with explicit, implicit or state labels,
 //! state- or transition-based marks, complemented sets, and ε-jumps through the ε AP
-//! (`ldgba-epsilon:` or the AP named `epsilon`).
+//! (`ldgba-epsilon:` or the AP named `epsilon`); ε-edges with marks are made exact in
+//! [`super::hoa_eps`].
 //!
 //! Handles user input, so nothing here may panic on it: the lints below are denied, tests
 //! excepted.
@@ -8,6 +9,7 @@
 
 use std::collections::HashMap;
 
+use super::hoa_eps::{self, MarkedEpsilon};
 use super::hoa_label::{self as label, Lowered};
 use super::hoa_lex::{Pos, Tok, Token};
 use super::hoa_read::{found, HoaError, Parser};
@@ -72,12 +74,13 @@ impl Parser<'_> {
         };
         let mut defs: HashMap<u32, State> = HashMap::new();
         let mut max_id: Option<u32> = self.h.starts.iter().map(|p| p.0).max();
+        let mut marked: Vec<MarkedEpsilon> = Vec::new();
         let end = loop {
             let t = self.bump()?;
             match t.tok {
                 Tok::End => break t.pos,
                 Tok::HeaderName(ref n) if n == "State" => {
-                    self.state(&ctx, &mut defs, &mut max_id)?
+                    self.state(&ctx, &mut defs, &mut max_id, &mut marked)?
                 }
                 _ => return Err(found(&t, "'State:' or '--END--'")),
             }
@@ -90,9 +93,10 @@ impl Parser<'_> {
             let msg = format!("{n} states but only {} defined by 'State:'", defs.len());
             return Err(end.error(msg));
         }
-        let states = (0..n as u32)
+        let mut states: Vec<State> = (0..n as u32)
             .map(|q| defs.remove(&q).unwrap_or_default())
             .collect();
+        hoa_eps::resolve(&mut states, &marked);
         Ok(Automaton {
             aps: file_aps
                 .into_iter()
@@ -124,12 +128,14 @@ impl Parser<'_> {
         Ok(())
     }
 
-    /// One `State:` block, the `State:` token already read.
+    /// One `State:` block, the `State:` token already read; ε-edges with marks go to
+    /// `marked` (resolved by [`hoa_eps::resolve`] once every state is read).
     fn state(
         &mut self,
         ctx: &BodyCtx,
         defs: &mut HashMap<u32, State>,
         max_id: &mut Option<u32>,
+        marked: &mut Vec<MarkedEpsilon>,
     ) -> Result<(), HoaError> {
         let state_label = if *self.peek()? == Tok::LBracket {
             self.bump()?;
@@ -209,10 +215,7 @@ impl Parser<'_> {
             };
             let marks = marks | state_marks;
             match label::lower(&dnf, ctx.eps) {
-                Lowered::Epsilon if marks != 0 => {
-                    return Err(pos
-                        .error("an ε-edge (labelled by 'epsilon') cannot carry acceptance marks"));
-                }
+                Lowered::Epsilon if marks != 0 => marked.push((id, target, marks)),
                 Lowered::Epsilon => {
                     if !st.epsilon.contains(&target) {
                         st.epsilon.push(target);

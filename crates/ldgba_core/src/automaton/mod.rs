@@ -5,6 +5,7 @@ mod accepts;
 pub mod convert;
 mod dot;
 mod hoa_body;
+mod hoa_eps;
 mod hoa_label;
 mod hoa_lex;
 mod hoa_read;
