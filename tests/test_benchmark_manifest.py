@@ -149,3 +149,25 @@ def test_export_reads_back(tmp_path: Path) -> None:
                                               model["transitions"])
     assert len(lines) == 2 + transitions
     assert info["lab"].read_text().splitlines()[1].startswith('0="init"')
+
+
+def test_hoa_entries() -> None:
+    # Mungojerrie's automata: each file exists, names its source, and its pair is of its model.
+    pairs = {p["id"]: p for p in M["pair"]}
+    assert len(M["hoa"]) == 124
+    for h in M["hoa"]:
+        assert (BENCH / h["file"]).is_file(), h
+        assert h["source_path"] == "examples/" + Path(h["file"]).name
+        assert pairs[h["pair"]]["model"] == h["model"], h
+        assert h.get("name", pairs[h["pair"]]["formula"]) == pairs[h["pair"]]["formula"], h
+
+
+@pytest.mark.parametrize("model", ["mungojerrie/bfm2", "mungojerrie/bfm7", "mungojerrie/knuthYao",
+                                   "mungojerrie/strat1", "mungojerrie/headstails"])
+def test_check_hoa_agrees_on_small_models(model: str) -> None:
+    pytest.importorskip("ldgba_rl")
+    import check_hoa
+
+    entries, models, pairs = check_hoa.load()
+    results = [check_hoa.check_one(e, models, pairs) for e in entries if e["model"] == model]
+    assert results and all(r["status"] == "agree" for r in results), results
