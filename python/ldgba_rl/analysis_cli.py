@@ -10,6 +10,7 @@ from typing import Any, TextIO
 from ldgba_rl import exact, model_cli, scenarios
 from ldgba_rl._ldgba import MDP, Automaton, Policy, UnknownApError
 from ldgba_rl.scenario import Scenario
+from ldgba_rl.task import is_hoa_path, load_task
 
 __all__ = ["add_check", "add_evaluate"]
 
@@ -30,11 +31,24 @@ def add_check(sub: Any) -> None:
                    help="a model file (.json, .drn, .tra with .lab beside it, .prism/.nm/.pm, "
                    ".jani), or a scenario (TOML file or shipped name)")
     p.add_argument("formula", nargs="?", metavar="FORMULA",
-                   help="the LTL formula, or a .hoa file (default: the scenario's formula)")
+                   help="the LTL formula, or a .hoa file of any acceptance (default: the "
+                   "scenario's formula)")
+    p.add_argument("--index", type=_index, metavar="K",
+                   help="the K-th automaton (0-based) of a .hoa file holding several")
     p.add_argument("--hard", metavar="FORMULA",
                    help="a hard safety task too: max Pr of both (default: the scenario's)")
     model_cli.add_model_options(p)
     p.set_defaults(run=_run_check)
+
+
+def _index(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
 
 
 def add_evaluate(sub: Any) -> None:
@@ -49,37 +63,38 @@ def add_evaluate(sub: Any) -> None:
     p.set_defaults(run=_run_evaluate)
 
 
-def _read(path: Path, what: str) -> str:
-    try:
-        return path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise AnalysisCliError(f"cannot read {what} {str(path)!r}: {e.strerror or e}") from None
-    except UnicodeDecodeError as e:
-        raise AnalysisCliError(f"cannot read {what} {str(path)!r}: not UTF-8 ({e.reason})") from None
-
-
-def _model(name: str, args: argparse.Namespace) -> tuple[MDP, str | None, str | None]:
-    """The MDP and, for a scenario, its formula and hard task."""
+def _model(name: str, args: argparse.Namespace) -> tuple[MDP, Scenario | None]:
+    """The MDP and, for a scenario, the scenario (its task and hard task are the defaults)."""
     path = scenarios.find(name)
     if path.suffix == ".toml" and args.model_format is None:
         sc = Scenario.from_toml(path)
-        return sc.mdp(), sc.formula, sc.hard
+        return sc.mdp(), sc
     if not path.exists():
         raise AnalysisCliError(f"cannot read MDP file {str(path)!r}: no such file")
-    return model_cli.load(path, args), None, None
+    return model_cli.load(path, args), None
+
+
+def _task(args: argparse.Namespace, scenario: Scenario | None) -> Automaton:
+    """The automaton of FORMULA (LTL or a .hoa file, ``--index``) or of the scenario."""
+    if args.formula is None:
+        if scenario is None:
+            raise AnalysisCliError("check needs a FORMULA for an MDP file")
+        if args.index is not None:
+            if not is_hoa_path(scenario.formula):
+                raise AnalysisCliError("--index applies to a .hoa file")
+            return load_task(scenario.formula, args.index)
+        return scenario.automaton()
+    if args.index is not None and not is_hoa_path(args.formula):
+        raise AnalysisCliError("--index applies to a .hoa file, not to an LTL formula")
+    if is_hoa_path(args.formula) and not Path(args.formula).is_file():
+        raise AnalysisCliError(f"cannot read HOA file {args.formula!r}: no such file")
+    return load_task(args.formula, args.index)
 
 
 def _run_check(args: argparse.Namespace, out: TextIO) -> int:
-    mdp, default, scenario_hard = _model(args.model, args)
-    formula = args.formula if args.formula is not None else default
-    hard = args.hard if args.hard is not None else scenario_hard
-    if formula is None:
-        raise AnalysisCliError("check needs a FORMULA for an MDP file")
-    path = Path(formula)
-    if path.suffix == ".hoa" and path.exists():
-        aut = Automaton.from_hoa(_read(path, "HOA file"))
-    else:
-        aut = Automaton.from_ltl(formula)
+    mdp, scenario = _model(args.model, args)
+    aut = _task(args, scenario)
+    hard = args.hard if args.hard is not None else (scenario.hard if scenario else None)
     _check_aps(aut, mdp)
     print(json.dumps(exact.check(mdp, aut, hard)), file=out)
     return 0

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ldgba_rl import scenarios
-from ldgba_rl._ldgba import Automaton, RelaxedProduct, Trainer, evaluate, optimal_policy
+from ldgba_rl._ldgba import RelaxedProduct, Trainer, evaluate, optimal_policy
 from ldgba_rl.scenario import Scenario
 
 VARIANTS = ("e-ldgba", "ldgba", "ldba", "dra")
@@ -177,7 +177,7 @@ def table1(sizes: Sequence[str], seeds: Sequence[int], episodes: int, every: int
             "mdp_states": product.num_mdp_states,
             "product_states": product.num_states,
             "pairs": product.num_pairs,
-            "automaton_states": Automaton.from_ltl(sc.formula).num_states,
+            "automaton_states": sc.automaton().num_states,
             "succeeded": f"{len(done)}/{len(curves)}",
             "episodes_median": float(np.median(done)) if done else None,
             "episodes_max": max(done) if done else None,

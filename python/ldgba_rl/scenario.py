@@ -26,6 +26,7 @@ from ldgba_rl._ldgba import (
     check_params,
     param_specs,
 )
+from ldgba_rl.task import is_hoa_path, load_task
 from ldgba_rl.training import TrainResult, train
 
 if sys.version_info >= (3, 11):
@@ -101,7 +102,8 @@ _CONSTANTS = (
 Rule = tuple[Callable[[Any], bool], str]
 
 _TOP: dict[str, Rule] = {"name": _STR, "description": _STR, "formula": _STR, "hard": _STR,
-                         "mdp": _TABLE, "train": _TABLE, "paper": _TABLE}
+                         "formula_index": _int_at_least(0), "mdp": _TABLE, "train": _TABLE,
+                         "paper": _TABLE}
 _GRID: dict[str, Rule] = {"kind": _STR, "map": _STR, "legend": _LABELS, "refine": _int_at_least(1)}
 _MDP: dict[str, dict[str, Rule]] = {
     "unicycle": {**_GRID, "start": _POSE},
@@ -151,7 +153,8 @@ class Scenario:
     name: str
     """Short name (the file's stem unless the file sets ``name``)."""
     formula: str
-    """The LTL task."""
+    """The task: an LTL formula, or the path of a ``.hoa`` file (any acceptance condition;
+    relative to the scenario file, kept resolved)."""
     mdp_spec: dict[str, Any]
     """The ``[mdp]`` table; a JSON model is kept inline as ``text``."""
     train_params: dict[str, Any]
@@ -164,6 +167,8 @@ class Scenario:
     """A hard safety task (LTL), never relaxed; ``None`` for none."""
     source: str = "<string>"
     """Where the scenario was read from, for messages."""
+    formula_index: int | None = None
+    """Which automaton of a ``.hoa`` file holding several (0-based); ``None`` for the only one."""
 
     # -- reading ---------------------------------------------------------------------------
 
@@ -231,9 +236,15 @@ class Scenario:
         if "hard_penalty" in params and "hard" not in data:
             raise fail("train.hard_penalty needs a hard task (the top-level key 'hard')",
                        "train", "hard_penalty")
+        formula = data["formula"]
+        if is_hoa_path(formula) and base is not None and not Path(formula).is_absolute():
+            formula = str((base / formula).resolve())
+        if "formula_index" in data and not is_hoa_path(formula):
+            raise fail("formula_index applies to a .hoa file as formula", "", "formula_index")
         return cls(
             name=data.get("name", name),
-            formula=data["formula"],
+            formula=formula,
+            formula_index=data.get("formula_index"),
             mdp_spec=mdp,
             train_params=params,
             paper=paper,
@@ -268,9 +279,10 @@ class Scenario:
             return MDP.from_json(m["text"])
 
     def automaton(self) -> Automaton:
-        """The LDGBA of the formula (``ParseError`` names the scenario)."""
+        """The LDGBA of the formula, or the automaton of its ``.hoa`` file (products convert
+        it); ``ParseError``/``HoaError`` name the scenario."""
         with _located(f"{self.source}: formula"):
-            return Automaton.from_ltl(self.formula)
+            return load_task(self.formula, self.formula_index)
 
     def product_params(self, reward: str | None = None, beta: float | None = None) -> dict[str, Any]:
         """Product parameters: the ``[train]`` ones, or with ``reward="paper"`` the paper's β,
@@ -365,6 +377,8 @@ class Scenario:
         if self.description:
             doc["description"] = self.description
         doc["formula"] = self.formula
+        if self.formula_index is not None:
+            doc["formula_index"] = self.formula_index
         if self.hard is not None:
             doc["hard"] = self.hard
         doc["mdp"] = self.mdp_spec

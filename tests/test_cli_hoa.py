@@ -1,0 +1,92 @@
+"""HOA files wherever a formula is accepted (issue 14): ``check MODEL FILE.hoa [--index K]``,
+a scenario's ``formula = "task.hoa"`` (+ ``formula_index``) in ``check`` and ``train``, and
+one-line errors with exit code 2."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+import ldgba_rl as L
+from ldgba_rl.cli import main
+from ldgba_rl.scenario import Scenario
+
+# a is seen with probability 1/2 at every step: GF a holds almost surely, FG a never.
+MDP = {"aps": ["a"], "num_states": 2, "initial_state": 0,
+       "transitions": [[0, "go", 1, 0.5], [0, "go", 0, 0.5], [1, "go", 0, 1.0]],
+       "labels": [[1, ["a"], 1.0]]}
+
+
+def _files(tmp: Path) -> tuple[Path, Path]:
+    """The MDP file and a HOA file of two automata: GF a (our LDGBA), FG a (our DRA)."""
+    (tmp / "m.json").write_text(json.dumps(MDP), encoding="utf-8")
+    two = L.Automaton.from_ltl("GF a").to_hoa() + L.Automaton.from_ltl("FG a").to_dra().to_hoa()
+    (tmp / "two.hoa").write_text(two, encoding="utf-8")
+    return tmp / "m.json", tmp / "two.hoa"
+
+
+def _check(argv: list[str], capsys: pytest.CaptureFixture[str]) -> float:
+    assert main(["check", *argv]) == 0
+    return float(json.loads(capsys.readouterr().out)["max_p_phi"])
+
+
+def test_check_index_picks_an_automaton(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    mdp, hoa = _files(tmp_path)
+    assert _check([str(mdp), str(hoa), "--index", "0"], capsys) == pytest.approx(1.0)
+    assert _check([str(mdp), str(hoa), "--index", "1"], capsys) == pytest.approx(0.0)
+
+
+def _scenario(tmp: Path, extra: str = "") -> Path:
+    text = (f'formula = "two.hoa"\n{extra}[mdp]\nkind = "json"\nfile = "m.json"\n'
+            "[train]\nepisodes = 200\nhorizon = 20\n")
+    (tmp / "sc.toml").write_text(text, encoding="utf-8")
+    return tmp / "sc.toml"
+
+
+def test_scenario_formula_may_be_a_hoa_file(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    _files(tmp_path)
+    sc = _scenario(tmp_path, "formula_index = 1\n")
+    assert Scenario.from_toml(sc).automaton().num_acceptance_sets == 2  # the DRA's pair
+    assert _check([str(sc)], capsys) == pytest.approx(0.0)
+    assert _check([str(sc), "--index", "0"], capsys) == pytest.approx(1.0)
+    # train, then rerun the run folder's config.toml from elsewhere: the path is kept resolved.
+    out = tmp_path / "run"
+    assert main(["train", str(_scenario(tmp_path, "formula_index = 0\n")), "--out", str(out),
+                 "--no-progress"]) == 0
+    assert "probability 1.000000" in capsys.readouterr().out
+    again = Scenario.from_toml(out / "config.toml")
+    assert again.formula_index == 0 and Path(again.formula).is_absolute()
+    assert again.automaton().num_states == 1
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["MDP", "HOA"], "holds 2 automata"),
+        (["MDP", "HOA", "--index", "2"], "out of range"),
+        (["MDP", "HOA", "--index", "-1"], "expected an integer >= 0"),
+        (["MDP", "GF a", "--index", "1"], "applies to a .hoa file"),
+        (["MDP", "MISSING.hoa"], "no such file"),
+        (["SCENARIO"], "holds 2 automata"),
+    ],
+)
+def test_check_hoa_errors_are_one_line(argv: list[str], message: str, tmp_path: Path,
+                                       capsys: pytest.CaptureFixture[str]) -> None:
+    mdp, hoa = _files(tmp_path)
+    names = {"MDP": str(mdp), "HOA": str(hoa), "MISSING.hoa": str(tmp_path / "missing.hoa"),
+             "SCENARIO": str(_scenario(tmp_path))}
+    with pytest.raises(SystemExit) as info:
+        main(["check", *(names.get(a, a) for a in argv)])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("ldgba-rl: error: ") and message in err and err.count("\n") == 1, err
+
+
+def test_formula_index_needs_a_hoa_formula(tmp_path: Path) -> None:
+    text = ('formula = "GF a"\nformula_index = 0\n[mdp]\nkind = "json"\ntext = \'\'\''
+            + json.dumps(MDP) + "'''\n[train]\nepisodes = 1\nhorizon = 1\n")
+    with pytest.raises(L.ScenarioError, match="formula_index applies to a .hoa file"):
+        Scenario.from_text(text)
