@@ -108,15 +108,18 @@ fn dra_product_learns_case1_like_the_ldgba() {
     let mdp = paper_case1().unwrap();
     let aut = translate(PAPER_CASE1_TASK, &TranslateOptions::default()).unwrap();
     let d = dra(&aut, DEFAULT_MAX_DRA_STATES).unwrap();
-    // A Rabin automaton is refused by the frontier product and taken by the Rabin mode.
+    // The frontier product reads a Rabin automaton through its conversion to an LDGBA
+    // (issue 14: never refused, never used unconverted); the Rabin mode takes it as is.
     let relaxed = Product::new(
         &mdp,
         &d,
         ProductMode::Relaxed,
         RewardConfig::default(),
         DEFAULT_MAX_PAIRS,
-    );
-    assert!(relaxed.is_err());
+    )
+    .unwrap();
+    assert!(relaxed.automaton.is_generalized_buchi());
+    assert!(ldgba_core::automaton::is_product_ready(&relaxed.automaton));
     let p = Arc::new(
         Product::new(
             &mdp,
