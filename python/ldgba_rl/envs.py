@@ -1,11 +1,13 @@
 """Gymnasium environments over a :class:`~ldgba_rl.RelaxedProduct`, stepped in Rust.
 
 Importing this module needs ``gymnasium`` (the ``gym`` extra) and registers the id
-``ldgba_rl/Product-v0``; ``import ldgba_rl`` alone never imports gymnasium. See ``docs/gym.md``.
+``ldgba_rl/Product-v0`` (single and vector entry points); ``import ldgba_rl`` alone never
+imports gymnasium. See ``docs/gym.md``.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Literal
 
 import gymnasium as gym
@@ -19,7 +21,8 @@ from ldgba_rl._ldgba import MDP, Automaton, EnvBatch, RelaxedProduct
 __all__ = ["ENV_ID", "ProductEnv", "VectorProductEnv"]
 
 ENV_ID = "ldgba_rl/Product-v0"
-"""The registered id: ``gymnasium.make(ENV_ID, product=...)``."""
+"""The registered id: ``gymnasium.make(ENV_ID, product=...)`` or ``scenario=...``, and
+``gymnasium.make_vec(ENV_ID, n, vectorization_mode="vector_entry_point", ...)``."""
 
 Observation = Literal["discrete", "dict"]
 InvalidAction = Literal["wrap", "raise"]
@@ -43,6 +46,30 @@ def _observation_space(p: RelaxedProduct, max_labels: int, kind: str) -> spaces.
     raise ValueError(f"observation must be 'discrete' or 'dict', not {kind!r}")
 
 
+def _resolve(
+    product: RelaxedProduct | None,
+    scenario: str | Path | None,
+    horizon: int | None,
+    random_start: bool | None,
+) -> tuple[RelaxedProduct, int | None, bool]:
+    """The product, horizon and random start: given ones win over the scenario's ``[train]``."""
+    if (product is None) == (scenario is None):
+        raise ValueError("give exactly one of product= and scenario=")
+    if scenario is None:
+        assert product is not None
+        return product, horizon, bool(random_start)
+    from ldgba_rl import scenarios
+    from ldgba_rl.scenario import Scenario
+
+    sc = Scenario.from_toml(scenarios.resolve(scenario))
+    t = sc.train_params
+    if horizon is None:
+        horizon = t.get("horizon")
+    if random_start is None:
+        random_start = bool(t.get("random_start", False))
+    return sc.product(), horizon, random_start
+
+
 def _frontier_bits(frontier: int, n_sets: int) -> np.ndarray:
     return np.array([(frontier >> k) & 1 for k in range(n_sets)], dtype=np.int8)
 
@@ -59,20 +86,24 @@ class ProductEnv(gym.Env[Any, np.int64]):
     standard product, entering the rejecting sink (no allowed move) terminates.
     """
 
-    metadata: dict[str, Any] = {"render_modes": ["ansi"], "render_fps": 4}
+    metadata: dict[str, Any] = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}
 
     def __init__(
         self,
-        product: RelaxedProduct,
+        product: RelaxedProduct | None = None,
         *,
-        random_start: bool = False,
+        scenario: str | Path | None = None,
+        random_start: bool | None = None,
         horizon: int | None = None,
         observation: Observation = "discrete",
         invalid_action: InvalidAction = "wrap",
         render_mode: str | None = None,
     ) -> None:
-        if render_mode not in (None, "ansi"):
-            raise ValueError(f"render_mode must be None or 'ansi', not {render_mode!r}")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(
+                f"render_mode must be None, 'ansi' or 'rgb_array', not {render_mode!r}"
+            )
+        product, horizon, random_start = _resolve(product, scenario, horizon, random_start)
         self.product = product
         self.random_start = random_start
         self.horizon = horizon
@@ -88,6 +119,8 @@ class ProductEnv(gym.Env[Any, np.int64]):
         self.action_space = spaces.Discrete(self._batch.max_actions)
         self._state = int(self._batch.states()[0])
         self._seeded = False
+        self._renderer: Any = None
+        self._trace = _Trace()
 
     def _obs(self, x: int) -> Any:
         if self.observation == "discrete":
@@ -117,6 +150,7 @@ class ProductEnv(gym.Env[Any, np.int64]):
             rust_seed = None
         self._seeded = True
         self._state = self._batch.reset(0, rust_seed)
+        self._trace = _Trace()
         return self._obs(self._state), {"action_mask": self._batch.masks()[0]}
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
@@ -125,6 +159,8 @@ class ProductEnv(gym.Env[Any, np.int64]):
         nxt, rew, cost, disc, earned, rnd, term, trunc, taken, mask = self._batch.step(
             a, autoreset=False
         )
+        if self.render_mode == "rgb_array":
+            self._trace.record(self.product.decode(self._state)[0], float(cost[0]))
         self._state = int(nxt[0])
         info = {
             "action_mask": mask[0],
@@ -140,13 +176,32 @@ class ProductEnv(gym.Env[Any, np.int64]):
         """The mask of the current state as booleans (what sb3-contrib's MaskablePPO calls)."""
         return self._batch.masks()[0].astype(bool)
 
-    def render(self) -> str | None:
-        """With ``render_mode="ansi"``: the current (s, l, q, T) and the MDP state's name."""
-        if self.render_mode != "ansi":
+    def render(self) -> str | np.ndarray | None:
+        """``"ansi"``: the current (s, l, q, T) and the MDP state's name as text;
+        ``"rgb_array"``: an ``(h, w, 3)`` uint8 frame of the map (:mod:`ldgba_rl.render`) with
+        the robot, its label and a red cross on every state where a move of this episode
+        violated the task."""
+        if self.render_mode is None:
             return None
         s, l, q, t = self.product.decode(self._state)
-        name = self.product.mdp.state_names[s]
-        return f"x={self._state} s={s} ({name}) l={l} q={q} T={t:#b}"
+        if self.render_mode == "ansi":
+            name = self.product.mdp.state_names[s]
+            return f"x={self._state} s={s} ({name}) l={l} q={q} T={t:#b}"
+        if self._renderer is None:
+            from ldgba_rl.render import MapRenderer
+
+            self._renderer = MapRenderer(self.product.mdp)
+        label = self.product.mdp.labels(s)[l][0] if self.product.mdp.labels(s) else []
+        tr = self._trace
+        return self._renderer.frame(
+            s,
+            label,
+            step=tr.steps,
+            cost=tr.last_cost,
+            total_cost=tr.total_cost,
+            violations=tr.violations,
+            automaton=f"q={q} T={t:#b}",
+        )
 
     def __reduce__(self) -> tuple[Any, ...]:
         # A restored environment starts afresh: call reset() before stepping it.
@@ -158,6 +213,23 @@ class ProductEnv(gym.Env[Any, np.int64]):
             "render_mode": self.render_mode,
         }
         return (_restore, (ProductEnv, self.product, 1, kwargs))
+
+
+class _Trace:
+    """What an episode's frames show: steps taken, costs, the states where a move violated."""
+
+    def __init__(self) -> None:
+        self.steps = 0
+        self.last_cost = 0.0
+        self.total_cost = 0.0
+        self.violations: list[int] = []
+
+    def record(self, state: int, cost: float) -> None:
+        self.steps += 1
+        self.last_cost = cost
+        self.total_cost += cost
+        if cost > 0 and state not in self.violations:
+            self.violations.append(state)
 
 
 def _restore(cls: type, product: RelaxedProduct, num_envs: int, kwargs: dict[str, Any]) -> Any:
@@ -179,14 +251,21 @@ class VectorProductEnv(VectorEnv[Any, Any, Any]):
 
     def __init__(
         self,
-        product: RelaxedProduct,
-        num_envs: int,
+        product: RelaxedProduct | None = None,
+        num_envs: int = 1,
         *,
-        random_start: bool = False,
+        scenario: str | Path | None = None,
+        random_start: bool | None = None,
         horizon: int | None = None,
         observation: Observation = "discrete",
         invalid_action: InvalidAction = "wrap",
+        render_mode: None = None,
     ) -> None:
+        if render_mode is not None:
+            raise ValueError("VectorProductEnv does not render; render a ProductEnv instead")
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be at least 1, not {num_envs}")
+        product, horizon, random_start = _resolve(product, scenario, horizon, random_start)
         self.product = product
         self.num_envs = num_envs
         self.random_start = random_start
@@ -270,4 +349,8 @@ class VectorProductEnv(VectorEnv[Any, Any, Any]):
 
 
 if ENV_ID not in gym.registry:
-    gym.register(id=ENV_ID, entry_point="ldgba_rl.envs:ProductEnv")
+    gym.register(
+        id=ENV_ID,
+        entry_point="ldgba_rl.envs:ProductEnv",
+        vector_entry_point="ldgba_rl.envs:VectorProductEnv",
+    )
