@@ -169,6 +169,14 @@ class Automaton:
         """The DRA baseline: a deterministic Rabin automaton for the same language."""
     def to_hoa(self, epsilon: Literal["fold", "keep"] = "fold") -> str:
         """HOA v1 text."""
+    @staticmethod
+    def from_json(text: str) -> Automaton:
+        """Read the exact JSON form written by :meth:`to_json`; raises ``ValueError``."""
+    def to_json(self) -> str:
+        """The exact JSON form (every edge and ε-jump in order, the acceptance)."""
+    def __eq__(self, value: object, /) -> bool:
+        """Equal exact JSON forms (state names are not compared)."""
+    def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def to_dot(self) -> str:
         """Graphviz DOT text."""
     def accepts(self, prefix: Iterable[_Letter], loop: Iterable[_Letter]) -> bool:

@@ -125,6 +125,41 @@ impl PyAutomaton {
         Ok(PyAutomaton { inner })
     }
 
+    /// Read the exact JSON form written by `to_json` (the `automaton` of policy files);
+    /// raises `ValueError` naming the problem.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let value: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| PyValueError::new_err(format!("invalid automaton JSON: {e}")))?;
+        let inner = aut::automaton_from_json(&value)
+            .map_err(|e| PyValueError::new_err(format!("invalid automaton JSON: {e}")))?;
+        Ok(PyAutomaton { inner })
+    }
+
+    /// The exact JSON form (APs, start states, acceptance, every edge and ε-jump in order),
+    /// which `from_json` reads back into an equal automaton.
+    fn to_json(&self) -> String {
+        aut::automaton_to_json(&self.inner).to_string()
+    }
+
+    /// Equal exact JSON forms: the same APs, start states, edges (in order), ε-jumps and
+    /// acceptance condition (state names and the acceptance's HOA name are not compared).
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other.cast::<PyAutomaton>().is_ok_and(|o| {
+            aut::automaton_to_json(&o.get().inner) == aut::automaton_to_json(&self.inner)
+        })
+    }
+
+    /// Pickles through `to_json`.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, pyo3::types::PyTuple>)> {
+        let from_json = py.get_type::<PyAutomaton>().getattr("from_json")?;
+        let text = PyString::new(py, &aut::automaton_to_json(&self.inner).to_string());
+        Ok((from_json, pyo3::types::PyTuple::new(py, [text])?))
+    }
+
     /// Number of automata in a HOA text (a stream of `HOA: ... --END--` blocks).
     #[staticmethod]
     fn hoa_count(text: &str) -> usize {

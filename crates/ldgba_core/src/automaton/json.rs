@@ -128,6 +128,11 @@ pub fn automaton_from_json(v: &Value) -> Result<Automaton, String> {
         for e in s["edges"].as_array().ok_or("missing edges")? {
             let target = state_ref(&e[0])?;
             let marks = u(&e[1], "marks")?;
+            if num_sets < 64 && marks >> num_sets != 0 {
+                return Err(format!(
+                    "marks {marks} name a set beyond the {num_sets} sets"
+                ));
+            }
             let cubes = e[2]
                 .as_array()
                 .ok_or("missing guard")?
