@@ -52,7 +52,7 @@ def test_version(cli: RunCli) -> None:
 
 
 def test_json_summary(cli: RunCli) -> None:
-    proc = cli("translate", PHI1, "--format", "json")
+    proc = cli("translate", PHI1, "--format", "summary")
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
     assert len(lines) == 1
@@ -91,7 +91,7 @@ def test_dot_format(cli: RunCli) -> None:
 
 @pytest.mark.parametrize("construction", ["symmetric", "asymmetric"])
 def test_construction_option(cli: RunCli, construction: str) -> None:
-    proc = cli("translate", "GF a & FG b", "--format", "json", "--construction", construction)
+    proc = cli("translate", "GF a & FG b", "--format", "summary", "--construction", construction)
     assert proc.returncode == 0, proc.stderr
     expected = Automaton.from_ltl("GF a & FG b", construction=construction)
     assert json.loads(proc.stdout)["states"] == expected.num_states
@@ -146,7 +146,7 @@ FG a
 
 def test_file_mode_json_one_object_per_formula(cli: RunCli, tmp_path: Path) -> None:
     (tmp_path / "formulas.txt").write_text(FILE_TEXT, encoding="utf-8")
-    proc = cli("translate", "-F", "formulas.txt", "--format", "json")
+    proc = cli("translate", "-F", "formulas.txt", "--format", "summary")
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
     assert len(lines) == 3
@@ -179,3 +179,45 @@ def test_file_mode_error_names_the_line(cli: RunCli, tmp_path: Path) -> None:
     assert "formulas.txt:3:" in proc.stderr
     # The formula before the bad line was already translated and printed.
     assert len(proc.stdout.splitlines()) == 1
+
+
+def test_json_is_the_exact_automaton(cli: RunCli) -> None:
+    proc = cli("translate", "-f", PHI1, "-f", "FG a", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert len(lines) == 2
+    for line, formula in zip(lines, [PHI1, "FG a"]):
+        assert Automaton.from_json(line) == Automaton.from_ltl(formula)
+
+
+def test_automaton_json_round_trip() -> None:
+    import pickle
+
+    for formula in [PHI1, "FG a", "a U b", "GF a & FG b"]:
+        aut = Automaton.from_ltl(formula)
+        back = Automaton.from_json(aut.to_json())
+        assert back == aut and back.to_hoa(epsilon="keep") == aut.to_hoa(epsilon="keep")
+        assert pickle.loads(pickle.dumps(aut)) == aut
+    dra = Automaton.from_ltl("GF a").to_dra()
+    assert Automaton.from_json(dra.to_json()) == dra  # Rabin acceptance kept
+    assert Automaton.from_ltl("GF a") != Automaton.from_ltl("FG a")
+    with pytest.raises(ValueError, match="invalid automaton JSON"):
+        Automaton.from_json('{"aps": []}')
+    with pytest.raises(ValueError, match="invalid automaton JSON"):
+        Automaton.from_json("{")
+
+
+def test_spot_style_inputs_in_order(cli: RunCli, tmp_path: Path) -> None:
+    (tmp_path / "f.csv").write_text('name,formula\nfirst,"a U b"\nsecond,FG a\n', encoding="utf-8")
+    (tmp_path / "plain.txt").write_text("GF a\n", encoding="utf-8")
+    proc = cli("translate", "-F", "f.csv/-2", "-f", "a", "-F", "plain.txt", "--format", "summary")
+    assert proc.returncode == 0, proc.stderr
+    states = [json.loads(line)["states"] for line in proc.stdout.splitlines()]
+    expected = [Automaton.from_ltl(f).num_states for f in ["a U b", "FG a", "a", "GF a"]]
+    assert states == expected
+    proc = cli("translate", "-F", "f.csv/5")
+    assert_one_line_error(proc)
+    assert "f.csv:1: no column 5" in proc.stderr
+    proc = cli("translate", "-F", "f.csv/2")  # the header "formula" is an AP formula
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.count("--END--") == 3

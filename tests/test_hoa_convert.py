@@ -113,7 +113,7 @@ def test_cli_translate_hoa(cli: RunCli, tmp_path: Path) -> None:
     proc = cli("translate", "--hoa", "three.hoa")
     assert proc.returncode == 2
     assert "holds 3 automata" in proc.stderr
-    proc = cli("translate", "--hoa", "-", "--format", "json", stdin=DPA)
+    proc = cli("translate", "--hoa", "-", "--format", "summary", stdin=DPA)
     assert proc.returncode == 0, proc.stderr
     assert '"acceptance_sets": 1' in proc.stdout
     proc = cli("translate", "GF a", "--index", "0")

@@ -74,6 +74,11 @@ def test_train_refuses_a_non_empty_folder(cli: RunCli, tmp_path: Path) -> None:
         (["train", "case1", "--beta", "-1"], "number >= 0"),
         (["train", "case1", "--episodes", "0"], "positive integer"),
         (["train", "unknown_ap.toml"], "atomic proposition 'zebra'"),
+        (["train", "cas1"], "cas1: no such file, nor a shipped scenario; did you mean 'case1'"),
+        (["check", "case3a_hrd"], "did you mean 'case3a_hard'"),
+        (["check", "bad.json", "GF a"], "bad.json: JSON error at line 1"),
+        (["evaluate", "bad.json"], "bad.json is not a valid policy file"),
+        (["check", "unknown_ap.toml", "GF b"], "unknown_ap.toml: unknown atomic proposition 'b'"),
         (["demo", "--episodes", "x"], "positive integer"),
     ],
 )
@@ -81,6 +86,7 @@ def test_train_errors_exit_2_with_one_line(
     cli: RunCli, tmp_path: Path, args: list[str], text: str
 ) -> None:
     (tmp_path / "bad.toml").write_text("formula = \n", encoding="utf-8")
+    (tmp_path / "bad.json").write_text('{"aps": [', encoding="utf-8")
     (tmp_path / "unknown_ap.toml").write_text(
         'formula = "GF zebra"\n[mdp]\nkind = "office"\n[train]\nepisodes = 1\nhorizon = 1\n',
         encoding="utf-8",
@@ -89,6 +95,16 @@ def test_train_errors_exit_2_with_one_line(
     assert_one_line_error(proc)
     assert text in proc.stderr
     assert not (tmp_path / "runs").exists()
+
+
+def test_train_help_lists_every_shipped_scenario(cli: RunCli) -> None:
+    from ldgba_rl import scenarios
+
+    proc = cli("train", "--help")
+    assert proc.returncode == 0
+    text = " ".join(proc.stdout.split())
+    for name in scenarios.names():
+        assert name in text
 
 
 def test_demo_reports_and_plots(cli: RunCli, tmp_path: Path) -> None:
@@ -109,3 +125,23 @@ def test_help_lists_the_learning_commands(cli: RunCli) -> None:
     train_help = cli("train", "--help").stdout
     for option in ("--episodes", "--seed", "--reward", "--beta", "--out", "--force", "--no-progress"):
         assert option in train_help
+
+
+def test_run_folder_provenance_logging_and_no_bars_in_logs(cli: RunCli, tmp_path: Path) -> None:
+    # stderr is a pipe here: no progress bar (no \r), although --no-progress is not given.
+    proc = cli("train", "case1", "--episodes", "50", "--out", "r", "-v")
+    assert proc.returncode == 0, proc.stderr
+    assert "\r" not in proc.stderr
+    assert "ldgba-rl: INFO: case1: " in proc.stderr and "exact analysis" in proc.stderr
+    report = json.loads((tmp_path / "r" / "report.json").read_text())
+    prov = report["provenance"]
+    assert set(prov) >= {"package", "version", "command", "utc", "python"}
+    assert prov["command"].startswith("ldgba-rl train case1 --episodes 50")
+    assert prov["utc"].endswith("+00:00")
+    with np.load(tmp_path / "r" / "stats.npz") as stats:
+        assert len(stats["return"]) == 50
+    assert not [p for p in (tmp_path / "r").iterdir() if p.name.startswith(".")]
+    quiet = cli("-q", "train", "case1", "--episodes", "50", "--out", "r", "--force")
+    assert quiet.returncode == 0 and quiet.stderr == ""
+    debug = cli("-vv", "train", "case1", "--episodes", "50", "--out", "r", "--force")
+    assert "DEBUG: parameters:" in debug.stderr

@@ -69,3 +69,20 @@ def test_missing_matplotlib_is_a_clear_import_error(monkeypatch: pytest.MonkeyPa
     assert not plot.available()
     with pytest.raises(ImportError, match=r"pip install 'ldgba-rl\[plot\]'"):
         plot.plot_learning_curves({"return": np.zeros(3)}, "x.png")
+
+
+def test_atomic_writes_and_compressed_npz(tmp_path: Path) -> None:
+    import zipfile
+
+    from ldgba_rl import _files
+
+    arrays = {"return": np.zeros(10_000), "rounds": np.arange(10_000)}
+    path = _files.write_npz(tmp_path / "stats.npz", arrays)
+    with zipfile.ZipFile(path) as z:
+        assert all(i.compress_type == zipfile.ZIP_DEFLATED for i in z.infolist())
+    with np.load(path) as back:
+        assert np.array_equal(back["rounds"], arrays["rounds"])
+    _files.write_text(tmp_path / "a.txt", "one")
+    _files.write_text(tmp_path / "a.txt", "two")
+    assert (tmp_path / "a.txt").read_text() == "two"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt", "stats.npz"]

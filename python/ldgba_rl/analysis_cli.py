@@ -65,7 +65,8 @@ def _model(name: str, args: argparse.Namespace) -> tuple[MDP, str | None, str | 
         sc = Scenario.from_toml(path)
         return sc.mdp(), sc.formula, sc.hard
     if not path.exists():
-        raise AnalysisCliError(f"cannot read MDP file {str(path)!r}: no such file")
+        hint = f"; {scenarios.suggest(name)}" if path.suffix in ("", ".toml") else ""
+        raise AnalysisCliError(f"cannot read MDP file {str(path)!r}: no such file{hint}")
     return model_cli.load(path, args), None, None
 
 
@@ -80,18 +81,19 @@ def _run_check(args: argparse.Namespace, out: TextIO) -> int:
         aut = Automaton.from_hoa(_read(path, "HOA file"))
     else:
         aut = Automaton.from_ltl(formula)
-    _check_aps(aut, mdp)
+    _check_aps(aut, mdp, args.model)
     print(json.dumps(exact.check(mdp, aut, hard)), file=out)
     return 0
 
 
-def _check_aps(aut: Automaton, mdp: MDP) -> None:
-    """A formula AP that is not one of the model's labels is an ``UnknownApError``."""
+def _check_aps(aut: Automaton, mdp: MDP, model: str) -> None:
+    """A formula AP that is not one of the model's labels is an ``UnknownApError`` naming
+    the model file."""
     for ap in aut.aps:
         if ap not in mdp.aps:
             labels = ", ".join(f"'{a}'" for a in mdp.aps) or "(none)"
-            err = UnknownApError(f"unknown atomic proposition '{ap}' in the formula; the "
-                                 f"model's labels are {labels}")
+            err = UnknownApError(f"{model}: unknown atomic proposition '{ap}' in the formula; "
+                                 f"the model's labels are {labels}")
             err.ap, err.aps = ap, list(mdp.aps)
             raise err
 

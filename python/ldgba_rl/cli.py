@@ -9,7 +9,9 @@ state cap, bad hyper-parameter, occupied run folder) ends with exit code 2 and o
 from __future__ import annotations
 
 import argparse
+import csv
 import json
+import logging
 import os
 import sys
 from collections.abc import Callable, Iterator, Sequence
@@ -17,6 +19,7 @@ from typing import NoReturn, TextIO
 
 from ldgba_rl import Automaton, LdgbaError, __version__
 from ldgba_rl import analysis_cli, bench_cli, learn_cli, model_cli, reproduce_cli
+from ldgba_rl import run as run_mod
 
 PROG = "ldgba-rl"
 EXIT_USAGE = 2
@@ -59,11 +62,24 @@ def _add_translate(sub: argparse._SubParsersAction[_Parser]) -> None:
     )
     p.add_argument("formula", nargs="?", help="the LTL formula (quote it for the shell)")
     p.add_argument(
+        "-f",
+        "--formula",
+        dest="inputs",
+        action="append",
+        type=lambda text: ("f", text),
+        metavar="F",
+        help="translate formula F (repeatable, as in Spot)",
+    )
+    p.add_argument(
         "-F",
         "--file",
-        metavar="FILE",
-        help="read formulas from FILE ('-' for stdin), one per line; "
-        "blank lines and lines starting with # are skipped",
+        dest="inputs",
+        action="append",
+        type=lambda text: ("F", text),
+        metavar="FILE[/COL]",
+        help="read formulas from FILE ('-' for stdin), one per line, blank lines and lines "
+        "starting with # skipped; with /COL (as in Spot), FILE is CSV and column COL "
+        "(1-based) holds the formulas, a negative COL also skips the header line (repeatable)",
     )
     p.add_argument(
         "--hoa",
@@ -77,7 +93,13 @@ def _add_translate(sub: argparse._SubParsersAction[_Parser]) -> None:
         metavar="K",
         help="with --hoa: which automaton of a file holding several (0-based)",
     )
-    p.add_argument("--format", choices=["hoa", "dot", "json"], default="hoa")
+    p.add_argument(
+        "--format",
+        choices=["hoa", "dot", "json", "summary"],
+        default="hoa",
+        help="json: the exact automaton (Automaton.to_json), one object per line; summary: "
+        "one line of sizes per automaton",
+    )
     p.add_argument(
         "--epsilon",
         choices=["fold", "keep"],
@@ -104,6 +126,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="LTL to LDGBA translation and learning under soft LTL constraints (ldgba-rl).",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    _add_verbosity(parser, 0)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     _add_translate(sub)
     learn_cli.add_train(sub, _positive_int)
@@ -113,6 +136,9 @@ def build_parser() -> argparse.ArgumentParser:
     model_cli.add_convert(sub)
     reproduce_cli.add_reproduce(sub)
     bench_cli.add_bench(sub, _positive_int)
+    for p in sub.choices.values():
+        # Also after the subcommand; SUPPRESS keeps a count given before it.
+        _add_verbosity(p, argparse.SUPPRESS)
     return parser
 
 
@@ -128,22 +154,50 @@ def _read_lines(path: str) -> list[str]:
         raise CliError(f"cannot read {path!r}: not UTF-8 text ({e.reason})") from None
 
 
-def _formulas(args: argparse.Namespace) -> Iterator[tuple[str, str]]:
-    """(where, formula) pairs; `where` prefixes error messages in file mode."""
-    if (args.formula is None) == (args.file is None):
-        raise CliError("translate needs exactly one of FORMULA or -F FILE")
-    if args.file is None:
-        yield "", args.formula
+def _split_column(spec: str) -> tuple[str, int | None]:
+    """``FILE/COL`` → (FILE, COL) when COL is a non-zero integer and FILE/COL is no file."""
+    head, sep, tail = spec.rpartition("/")
+    if sep and head and tail.lstrip("-").isdigit() and int(tail) != 0 and not os.path.exists(spec):
+        return head, int(tail)
+    return spec, None
+
+
+def _file_formulas(spec: str) -> Iterator[tuple[str, str]]:
+    path, column = _split_column(spec)
+    name = "<stdin>" if path == "-" else path
+    lines = _read_lines(path)
+    if column is None:
+        for number, line in enumerate(lines, start=1):
+            text = line.strip()
+            if text and not text.startswith("#"):
+                yield f"{name}:{number}: ", text
         return
-    name = "<stdin>" if args.file == "-" else args.file
-    for number, line in enumerate(_read_lines(args.file), start=1):
-        text = line.strip()
-        if text and not text.startswith("#"):
-            yield f"{name}:{number}: ", text
+    col = abs(column) - 1
+    for number, row in enumerate(csv.reader(lines), start=1):
+        if (column < 0 and number == 1) or not row:
+            continue
+        if col >= len(row):
+            raise CliError(f"{name}:{number}: no column {abs(column)} (the row has {len(row)})")
+        if row[col].strip():
+            yield f"{name}:{number}: ", row[col].strip()
+
+
+def _formulas(args: argparse.Namespace) -> Iterator[tuple[str, str]]:
+    """(where, formula) pairs in command-line order; `where` prefixes error messages."""
+    inputs = ([("f", args.formula)] if args.formula is not None else []) + (args.inputs or [])
+    if not inputs:
+        raise CliError("translate needs a FORMULA, -f F or -F FILE")
+    for kind, text in inputs:
+        if kind == "f":
+            yield "", text
+        else:
+            yield from _file_formulas(text)
 
 
 def _render(aut: Automaton, args: argparse.Namespace) -> str:
     if args.format == "json":
+        return aut.to_json() + "\n"
+    if args.format == "summary":
         summary = {
             "states": aut.num_states,
             "acceptance_sets": aut.num_acceptance_sets,
@@ -162,8 +216,8 @@ def _read_text(path: str) -> str:
 
 def _converted_hoa(args: argparse.Namespace) -> Automaton:
     """The LDGBA of the automaton in ``--hoa FILE`` (``--index K`` of several)."""
-    if args.formula is not None or args.file is not None:
-        raise CliError("translate takes one of FORMULA, -F FILE or --hoa FILE")
+    if args.formula is not None or args.inputs:
+        raise CliError("translate takes formulas (FORMULA, -f, -F) or --hoa FILE, not both")
     if args.index is not None and args.index < 0:
         raise CliError(f"--index must be at least 0, got {args.index}")
     name = "<stdin>" if args.hoa == "-" else args.hoa
@@ -204,9 +258,31 @@ def _run_translate(args: argparse.Namespace, out: TextIO) -> None:
         out.flush()
 
 
+def _add_verbosity(p: argparse.ArgumentParser, default: object) -> None:
+    p.add_argument("-v", "--verbose", action="count", default=default,
+                   help="log more (-v: what is done, -vv: debugging detail) on stderr")
+    p.add_argument("-q", "--quiet", action="count", default=default,
+                   help="log errors only, and no progress bars")
+
+
+def _setup_logging(verbose: int, quiet: int) -> None:
+    level = logging.WARNING - 10 * verbose + 10 * quiet
+    logging.basicConfig(
+        level=max(logging.DEBUG, min(logging.CRITICAL, level)),
+        format=f"{PROG}: %(levelname)s: %(message)s",
+        stream=sys.stderr,
+        force=True,
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
-    args = build_parser().parse_args(argv)
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    run_mod.command_line = [PROG, *args_list]
+    args = build_parser().parse_args(args_list)
+    _setup_logging(args.verbose, args.quiet)
+    if args.quiet and hasattr(args, "no_progress"):
+        args.no_progress = True
     run: Callable[[argparse.Namespace, TextIO], int | None] = args.run
     try:
         code = run(args, sys.stdout)

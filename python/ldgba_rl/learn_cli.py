@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 import tempfile
 from collections.abc import Callable
@@ -11,7 +12,7 @@ from typing import Any, TextIO
 
 from ldgba_rl import run, scenarios
 from ldgba_rl.run import RunFolderError
-from ldgba_rl.scenario import REWARDS, Scenario
+from ldgba_rl.scenario import REWARDS, Scenario, ScenarioError
 from ldgba_rl.training import TrainingInterrupted, TrainResult
 
 if sys.version_info >= (3, 11):
@@ -22,6 +23,8 @@ else:  # pragma: no cover - exercised on 3.10 only
 __all__ = ["RunFolderError", "add_demo", "add_train"]
 
 EXIT_INTERRUPTED = 130
+
+log = logging.getLogger(__name__)
 
 
 def _non_negative_float(text: str) -> float:
@@ -65,7 +68,8 @@ def add_train(sub: Any, positive_int: Callable[[str], int]) -> None:
         "policy.json, stats.npz, report.json and PNG plots.",
     )
     p.add_argument("scenario", metavar="SCENARIO.toml",
-                   help="a scenario file, or the name of a shipped one (case1, ..., table1_40)")
+                   help="a scenario file, or the name of a shipped one: "
+                   + ", ".join(scenarios.names()))
     p.add_argument("--episodes", type=positive_int, metavar="N", help="override [train] episodes")
     p.add_argument("--seed", type=_seed, metavar="S", help="override [train] seed")
     p.add_argument("--reward", choices=REWARDS,
@@ -108,7 +112,12 @@ def add_demo(sub: Any, positive_int: Callable[[str], int]) -> None:
 
 
 def _load(name: str) -> Scenario:
-    return Scenario.from_toml(scenarios.find(name))
+    path = scenarios.find(name)
+    if not path.exists():
+        # Neither a file nor a shipped name: often a misspelt shipped name.
+        raise ScenarioError(f"no such file, nor a shipped scenario; {scenarios.suggest(name)}",
+                            name)
+    return Scenario.from_toml(path)
 
 
 def _train(scenario: Scenario, progress: bool, checkpoint: str | None = None,
@@ -132,7 +141,11 @@ def _run_train(args: argparse.Namespace, out: TextIO) -> int:
     seed = scenario.train_params["seed"]
     folder = Path(args.out) if args.out else Path("runs") / f"{scenario.name}-{seed}"
     # The product is built before the folder is made, so a bad scenario leaves nothing behind.
-    scenario.product()
+    product = scenario.product()
+    log.info("%s: %d product states, %d state-action pairs; training %d episodes into %s",
+             scenario.name, product.num_states, product.num_pairs,
+             scenario.train_params["episodes"], folder)
+    log.debug("parameters: %s", scenario.train_params)
     run.prepare(folder, args.force or args.resume is not None)
     result, interrupted = _train(scenario, not args.no_progress, args.checkpoint,
                                  args.checkpoint_every, args.resume)

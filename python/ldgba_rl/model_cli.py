@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any, TextIO
 
-from ldgba_rl import models
+from ldgba_rl import _files, models
 from ldgba_rl._ldgba import MDP
 
 __all__ = ["add_convert", "add_model_options", "load"]
@@ -57,5 +57,5 @@ def _run_convert(args: argparse.Namespace, out: TextIO) -> int:
     if args.output is None:
         out.write(text)
     else:
-        Path(args.output).write_text(text, encoding="utf-8")
+        _files.write_text(args.output, text)
     return 0

@@ -1,6 +1,6 @@
 """PNG plots: grid maps with labels and a trajectory, region graphs, learning curves.
 
-Needs matplotlib (``pip install 'ldgba-rl[plot]'``), imported only when a plot is drawn. The
+Needs matplotlib (a base dependency), imported only when a plot is drawn. The
 figures are drawn on matplotlib's Agg canvas directly, without pyplot, so plotting neither
 needs a display nor changes the backend of a session that uses pyplot itself.
 """
@@ -34,7 +34,7 @@ def _figure(**kwargs: Any) -> Any:
         from matplotlib.figure import Figure
     except ImportError:
         raise ImportError(
-            "plotting needs matplotlib, which is not installed: pip install 'ldgba-rl[plot]'"
+            "plotting needs matplotlib, which is not installed: pip install matplotlib"
         ) from None
     return Figure(**kwargs)
 
@@ -244,6 +244,6 @@ def plot_learning_curves(
 
 
 def _save(fig: Any, path: str | Path) -> Path:
-    p = Path(path)
-    fig.savefig(p, dpi=100)
-    return p
+    from ldgba_rl import _files
+
+    return _files.write_figure(fig, path, dpi=100)

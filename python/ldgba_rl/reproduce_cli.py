@@ -13,6 +13,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from ldgba_rl import _files
 from ldgba_rl import reproduce as R
 from ldgba_rl.scenario import Scenario
 
@@ -95,7 +96,7 @@ def _plots(folder: Path, curves: list[R.Curve]) -> list[str]:
         axes[2].set(title="normalized episode return", xlabel="episode")
         axes[0].legend(fontsize=7)
         name = f"{case}.png"
-        fig.savefig(folder / name, dpi=90)
+        _files.write_figure(fig, folder / name, dpi=90)
         plt.close(fig)
         names.append(name)
     return names
@@ -196,10 +197,10 @@ def _run(args: argparse.Namespace, out: TextIO) -> int:
     plots = _plots(folder / "reproduction", curves)
     text = _markdown(cfg, curves, refs, table, plots, time.perf_counter() - start)
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / "reproduction.md").write_text(text, encoding="utf-8")
+    _files.write_text(folder / "reproduction.md", text)
     raw = R.curves_json(curves, refs)
     raw["table1"] = table
     (folder / "reproduction").mkdir(parents=True, exist_ok=True)
-    (folder / "reproduction" / "runs.json").write_text(json.dumps(raw) + "\n", encoding="utf-8")
+    _files.write_text(folder / "reproduction" / "runs.json", json.dumps(raw) + "\n")
     say(f"wrote {folder / 'reproduction.md'}")
     return 0

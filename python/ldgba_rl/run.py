@@ -8,17 +8,28 @@ config.toml`` reruns it), ``policy.json``, ``stats.npz``, ``report.json`` and, w
 from __future__ import annotations
 
 import json
-import os
+import logging
+import platform
+import shlex
+import sys
 from collections.abc import Callable
 from pathlib import Path
+from datetime import datetime, timezone
 from typing import Any
 
 import numpy as np
 
+from ldgba_rl import _files
 from ldgba_rl import exact as exact_analysis
 from ldgba_rl.report import rollout_summary
 from ldgba_rl.scenario import Scenario
 from ldgba_rl.training import TrainResult
+
+log = logging.getLogger(__name__)
+
+command_line: list[str] | None = None
+"""The command line that reports record; the CLI sets it (``ldgba-rl ARGS``), else
+``sys.argv``."""
 
 ROLLOUT_STEPS = 10_000
 """Length of the greedy rollout that reports evaluate."""
@@ -33,8 +44,25 @@ def exact_block(result: TrainResult, when: str) -> dict[str, Any] | None:
     product = result.product
     assert product is not None
     if when == "never" or (when == "auto" and product.num_states > EXACT_AUTO_LIMIT):
+        log.info("exact analysis skipped (exact=%s, %d product states, auto limit %d)",
+                 when, product.num_states, EXACT_AUTO_LIMIT)
         return None
+    log.info("exact analysis of the greedy policy (%d product states)", product.num_states)
     return exact_analysis.exact(result.policy)
+
+
+def provenance() -> dict[str, Any]:
+    """Who wrote a report and when: package version, command line, UTC time, Python."""
+    from ldgba_rl import __version__
+
+    return {
+        "package": "ldgba-rl",
+        "version": __version__,
+        "command": shlex.join(command_line if command_line is not None else sys.argv),
+        "utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "python": platform.python_version(),
+        "platform": platform.platform(terse=True),
+    }
 
 
 class RunFolderError(Exception):
@@ -48,13 +76,6 @@ def prepare(folder: Path, force: bool) -> None:
     if folder.is_dir() and any(folder.iterdir()) and not force:
         raise RunFolderError(f"{folder} exists and is not empty; use --force to write into it")
     folder.mkdir(parents=True, exist_ok=True)
-
-
-def _write_text(path: Path, text: str) -> None:
-    # Through a temporary file and a rename, so an interrupted write leaves no torn file.
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def report(
@@ -83,6 +104,7 @@ def report(
         "config": result.config,
         "rollout": rollout_summary(result.policy, rollout),
         "exact": exact,
+        "provenance": provenance(),
     }
 
 
@@ -95,12 +117,15 @@ def write(
 ) -> dict[str, Any]:
     """Write a run folder (which must exist); returns the report. `exact` says when to
     analyse the policy exactly ("auto": products up to ``EXACT_AUTO_LIMIT`` states)."""
-    _write_text(folder / "config.toml", scenario.to_toml())
+    # Every file through a temporary file, fsync and rename (ldgba_rl._files; the policy's
+    # Rust writer does the same), so an interrupted run leaves no torn file.
+    _files.write_text(folder / "config.toml", scenario.to_toml())
     result.policy.save(folder / "policy.json")
-    np.savez(folder / "stats.npz", **result.stats)
+    _files.write_npz(folder / "stats.npz", result.stats)
     rollout = result.policy.rollout(ROLLOUT_STEPS, result.config["seed"])
     rep = report(scenario, result, rollout, exact_block(result, exact))
-    _write_text(folder / "report.json", json.dumps(rep, indent=2) + "\n")
+    _files.write_text(folder / "report.json", json.dumps(rep, indent=2) + "\n")
+    log.info("wrote %s: config.toml, policy.json, stats.npz, report.json", folder)
     for line in plots(folder, scenario.name, result, rollout):
         say(line)
     return rep
@@ -111,7 +136,7 @@ def plots(folder: Path, name: str, result: TrainResult, rollout: dict[str, np.nd
     from ldgba_rl import plot
 
     if not plot.available():
-        return ["plots skipped: matplotlib is not installed (pip install 'ldgba-rl[plot]')"]
+        return ["plots skipped: matplotlib is not installed (pip install matplotlib)"]
     traj = plot.plot_trajectory(result.policy, rollout, folder / "trajectory.png",
                                 title=f"{name}: greedy trajectory")
     curves = plot.plot_learning_curves(result.stats, folder / "learning_curves.png",

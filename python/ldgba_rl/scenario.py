@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ldgba_rl import _toml
+import tomli_w
+
 from ldgba_rl._ldgba import (
     MDP,
     Automaton,
@@ -371,7 +372,8 @@ class Scenario:
         doc["train"] = self.train_params
         if self.paper:
             doc["paper"] = self.paper
-        return _toml.dumps(doc)
+        # Multi-line strings as """ blocks, so that grid maps stay readable.
+        return tomli_w.dumps(doc, multiline_strings=True)
 
 
 def _train_table(table: dict[str, Any], source: str, fail: Any) -> dict[str, Any]:

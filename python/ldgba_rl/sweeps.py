@@ -15,11 +15,10 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
-
 from ldgba_rl import run, scenarios as shipped
 from ldgba_rl._ldgba import param_specs
 from ldgba_rl.scenario import Scenario
+from ldgba_rl.training import progress_bar
 
 BACKENDS = ("threads", "ray")
 
@@ -66,6 +65,8 @@ def run_job(job: Mapping[str, Any]) -> dict[str, Any]:
     rollout = result.policy.rollout(run.ROLLOUT_STEPS, t["seed"])
     report = run.report(sc, result, rollout, run.exact_block(result, job["exact"]))
     report.pop("config")
+    # Provenance is the same for the whole sweep (and its time differs per row).
+    report.pop("provenance")
     row = {"scenario": sc.name, "seed": t["seed"], **{f"param.{k}": v for k, v in job["params"].items()}}
     row.update(_flatten(report))
     return row
@@ -118,7 +119,7 @@ def sweep(
     if exact not in ("auto", "always", "never"):
         raise ValueError(f"exact must be 'auto', 'always' or 'never', not {exact!r}")
     todo = jobs(scenarios, params, seeds, exact)
-    bar = tqdm(total=len(todo), desc="sweep", unit="run", disable=not progress)
+    bar = progress_bar(progress, total=len(todo), desc="sweep", unit="run")
     try:
         if backend == "ray":
             return _on_ray(todo, workers, bar)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import os
+import sys
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -18,7 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from tqdm import tqdm
+from tqdm.auto import tqdm
 
 from ldgba_rl._ldgba import (
     Policy,
@@ -44,6 +45,20 @@ DEFAULT_EXPLORATION: dict[str, Any] = DEFAULTS["exploration"]
 
 DEFAULT_LEARNING_RATE: dict[str, Any] = DEFAULTS["learning_rate"]
 """α = N(x, u)^-0.5 (measured on case 1 against the exact optimum, docs/learning.md)."""
+
+
+def progress_bar(progress: bool, **kwargs: Any) -> Any:
+    """A ``tqdm.auto`` bar, shown when `progress` is true and stderr is a terminal or a
+    notebook: redirected logs get no ``\\r`` bars."""
+    shown = progress and (_isatty(sys.stderr) or "ipykernel" in sys.modules)
+    return tqdm(disable=not shown, **kwargs)
+
+
+def _isatty(stream: Any) -> bool:
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):
+        return False
 
 def defaults() -> dict[str, Any]:
     """Every parameter's default (a fresh copy of :data:`DEFAULTS`)."""
@@ -217,8 +232,8 @@ def train(
         return ran
 
     done = trainer.episodes_done
-    with tqdm(total=episodes, initial=done, unit="ep", disable=not progress,
-              desc=f"seed {seed}") as bar:
+    with progress_bar(progress, total=episodes, initial=done, unit="ep",
+                      desc=f"seed {seed}") as bar:
         try:
             _loop(run, episodes, done, chunks, bar)
         except KeyboardInterrupt:
@@ -269,7 +284,7 @@ def train_many(
     start = time.perf_counter()
     desc = f"{len(seed_list)} seeds"
     interrupted = False
-    with tqdm(total=episodes, unit="ep", disable=not progress, desc=desc) as bar:
+    with progress_bar(progress, total=episodes, unit="ep", desc=desc) as bar:
         try:
             _loop(lambda n: group.run(n, threads), episodes, 0, chunks, bar)
         except KeyboardInterrupt:
