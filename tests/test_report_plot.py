@@ -42,19 +42,28 @@ def test_grid_trajectory_and_curves(tmp_path: Path) -> None:
     sc = Scenario.from_toml(scenarios.path("case1"))
     r = sc.train(episodes=100, progress=False)
     roll = r.policy.rollout(200, 0)
-    assert is_png(plot.plot_trajectory(r.policy, roll, tmp_path / "t.png"))
-    assert is_png(plot.plot_learning_curves(r.stats, tmp_path / "c.png", window=10))
+    fig = plot.plot_trajectory(r.policy, roll, tmp_path / "t.png")
+    assert is_png(tmp_path / "t.png")
+    labels = fig.axes[0].get_legend_handles_labels()[1] + [
+        t.get_text() for t in fig.axes[0].get_legend().get_texts()
+    ]
+    assert {"start", "violating step (cost > 0)", "b1", "obs"} <= set(labels)
+    fig = plot.plot_learning_curves(r.stats, tmp_path / "c.png", window=10)
+    assert is_png(tmp_path / "c.png") and len(fig.axes) == 4
+    assert plot.plot_learning_curves(r.stats).axes  # no path: the figure only
     assert plot.grid_cells(sc.mdp()) is not None
 
 
 def test_region_graph_plot(tmp_path: Path) -> None:
     sc = Scenario.from_toml(scenarios.path("case4b"))
     r = sc.train(episodes=50, progress=False)
-    assert is_png(plot.plot_trajectory(r.policy, r.policy.rollout(300, 0), tmp_path / "o.png"))
+    plot.plot_trajectory(r.policy, r.policy.rollout(300, 0), tmp_path / "o.png")
+    assert is_png(tmp_path / "o.png")
     assert len(plot.region_edges(sc.mdp())) == 4 + 5
     generic = MDP.region_graph({"A": {"a": 1.0}, "B": {}, "C": {}}, [("A", "B"), ("B", "C")], "A")
     assert plot.grid_cells(generic) is None
-    assert is_png(plot.plot_regions(generic, tmp_path / "g.png"))
+    plot.plot_regions(generic, tmp_path / "g.png")
+    assert is_png(tmp_path / "g.png")
 
 
 def test_missing_matplotlib_is_a_clear_import_error(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -67,7 +76,7 @@ def test_missing_matplotlib_is_a_clear_import_error(monkeypatch: pytest.MonkeyPa
 
     monkeypatch.setattr(builtins, "__import__", no_matplotlib)
     assert not plot.available()
-    with pytest.raises(ImportError, match=r"pip install 'ldgba-rl\[plot\]'"):
+    with pytest.raises(ImportError, match="pip install matplotlib"):
         plot.plot_learning_curves({"return": np.zeros(3)}, "x.png")
 
 
@@ -86,3 +95,30 @@ def test_atomic_writes_and_compressed_npz(tmp_path: Path) -> None:
     _files.write_text(tmp_path / "a.txt", "two")
     assert (tmp_path / "a.txt").read_text() == "two"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt", "stats.npz"]
+
+
+def test_real_rounds_are_those_without_a_violating_move() -> None:
+    from ldgba_rl.report import real_rounds
+
+    # Rounds end at steps 2, 5 and 7; step 4 violates, so the second round is relaxed.
+    roll = {"round": np.array([0, 0, 1, 0, 0, 1, 0, 1, 0], dtype=bool),
+            "cost": np.array([0, 0, 0, 0, 3, 0, 0, 0, 2])}
+    assert real_rounds(roll) == 2
+    roll["cost"][0] = 1
+    assert real_rounds(roll) == 1
+    # The move completing a round starts the next one too (its marks carry over).
+    roll["cost"][:] = 0
+    roll["cost"][2] = 1
+    assert real_rounds(roll) == 1
+    assert real_rounds({"round": np.zeros(4, bool), "cost": np.ones(4)}) == 0
+
+
+def test_summary_splits_real_and_relaxed_rounds() -> None:
+    sc = Scenario.from_toml(scenarios.path("case1"))
+    r = sc.train(episodes=100, progress=False)
+    roll = r.policy.rollout(3000, 0)
+    s = rollout_summary(r.policy, roll)
+    assert s["real_rounds"] + s["relaxed_rounds"] == s["accepting_rounds"]
+    assert s["violating_steps"] == int((roll["cost"] > 0).sum())
+    if s["violation_cost"] == 0:
+        assert s["relaxed_rounds"] == 0

@@ -155,7 +155,8 @@ def _run_train(args: argparse.Namespace, out: TextIO) -> int:
     print(
         f"{scenario.name}: {result.episodes} episodes, {result.steps} steps in "
         f"{result.seconds:.1f} s ({result.steps_per_second / 1e6:.2f} M steps/s); greedy rollout "
-        f"of {roll['steps']} steps: {roll['accepting_rounds']} rounds, "
+        f"of {roll['steps']} steps: {roll['real_rounds']} real rounds "
+        f"(+{roll['relaxed_rounds']} relaxed), "
         f"violation cost {roll['violation_cost']}",
         file=out,
     )
@@ -192,7 +193,7 @@ def _run_demo(args: argparse.Namespace, out: TextIO) -> int:
     summary = run.report(scenario, result, rollout)["rollout"]
     ex = run.exact_block(result, "always")
     assert ex is not None
-    per_1000 = 1000 * summary["accepting_rounds"] / max(1, summary["steps"])
+    per_1000 = 1000 * summary["real_rounds"] / max(1, summary["steps"])
     visits = ", ".join(f"{ap} {n}" for ap, n in summary["ap_visits"].items())
     lines = [
         f"ldgba-rl demo: {scenario.description}",
@@ -204,9 +205,12 @@ def _run_demo(args: argparse.Namespace, out: TextIO) -> int:
         f"({result.steps_per_second / 1e6:.2f} M steps/s)"
         + (" - interrupted" if interrupted else ""),
         f"  greedy rollout of {summary['steps']} steps from the start:",
-        f"    rounds     {summary['accepting_rounds']} ({per_1000:.1f} per 1000 steps; a round "
-        "visits b1, b2 and b3)",
-        f"    violations {summary['violation_cost']} (cost summed over the steps)",
+        f"    real rounds    {summary['real_rounds']} ({per_1000:.1f} per 1000 steps; b1, b2 "
+        "and b3 each truly seen, no move of the round violating the task)",
+        f"    relaxed rounds {summary['relaxed_rounds']} (some move of the round paid violation "
+        "cost: a faked visit)",
+        f"    violations {summary['violation_cost']} (cost summed over "
+        f"{summary['violating_steps']} violating steps)",
         f"    AP visits  {visits}",
         f"  exact analysis on the known model ({ex['seconds']:.1f} s):",
         f"    Pr(task) of the greedy policy {ex['p_exact']:.6f} (best possible {ex['max_p_phi']:.6f})",

@@ -89,20 +89,23 @@ def _short(p: float) -> str:
 
 def plot_grid(
     mdp: MDP,
-    path: str | Path,
+    path: str | Path | None = None,
     rollout: Mapping[str, np.ndarray] | None = None,
     *,
     steps: int = 300,
     title: str | None = None,
-) -> Path:
+) -> Any:
     """The grid with each cell's APs (shaded by probability) and the first `steps` steps of a
-    rollout drawn through the cell centres; returns the PNG's path."""
+    rollout drawn through the cell centres, its violating steps (cost > 0) as red crosses;
+    saved to `path` (PNG) unless None; returns the matplotlib figure."""
     cells = grid_cells(mdp)
     if cells is None:
         raise ValueError("not a grid MDP: its state names are not of the form r{row}c{col}")
     rows = max(r for r, _ in cells) + 1
     cols = max(c for _, c in cells) + 1
-    fig = _figure(figsize=(max(4.0, cols * 0.6 + 1), max(4.0, rows * 0.6 + 1)), layout="constrained")
+    # 2.5 inches more for the legend beside the grid.
+    fig = _figure(figsize=(max(4.0, cols * 0.6 + 1) + 2.5, max(4.0, rows * 0.6 + 1)),
+                  layout="constrained")
     ax = fig.subplots()
     colours = _colours(mdp.aps)
     first: dict[tuple[int, int], int] = {}
@@ -135,6 +138,9 @@ def plot_grid(
         ax.plot(xs, ys, color="0.2", lw=1, alpha=0.6)
         ax.scatter(xs, ys, c=np.arange(n), cmap="viridis", s=10, zorder=3)
         ax.scatter([xs[0]], [ys[0]], marker="*", s=250, color="gold", edgecolors="black", zorder=4)
+        bad = _violating(rollout, n)
+        ax.scatter(xs[bad], ys[bad], marker="x", s=60, color="red", linewidths=2, zorder=6)
+    _legend(ax, colours, [a for a in mdp.aps if a in colours], rollout is not None)
     ax.set_xlim(0, cols)
     ax.set_ylim(rows, 0)
     ax.set_aspect("equal")
@@ -145,6 +151,31 @@ def plot_grid(
     shown = f"first {steps} steps, ★ = start, dark to light = early to late"
     ax.set_title(f"{title}\n({shown})" if title else shown, fontsize=10)
     return _save(fig, path)
+
+
+def _violating(rollout: Mapping[str, np.ndarray], n: int) -> np.ndarray:
+    """Indices of the first `n` steps whose move paid violation cost."""
+    if "cost" not in rollout:
+        return np.zeros(0, dtype=np.int64)
+    return np.flatnonzero(np.asarray(rollout["cost"][:n]) > 0)
+
+
+def _legend(ax: Any, colours: dict[str, Any], aps: list[str], trajectory: bool) -> None:
+    """A legend beside the axes: the trajectory's marks (with a rollout) and the AP colours."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles: list[Any] = []
+    if trajectory:
+        handles += [
+            Line2D([], [], color="0.2", marker="o", ms=4, mfc="C2", label="trajectory"),
+            Line2D([], [], ls="", marker="*", ms=12, mfc="gold", mec="black", label="start"),
+            Line2D([], [], ls="", marker="x", ms=7, mew=2, c="red",
+                   label="violating step (cost > 0)"),
+        ]
+    handles += [Patch(color=colours[a], alpha=0.7, label=a) for a in aps[:16]]
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8,
+              borderaxespad=0.0)
 
 
 def region_edges(mdp: MDP) -> list[tuple[int, int]]:
@@ -160,27 +191,30 @@ def region_edges(mdp: MDP) -> list[tuple[int, int]]:
 
 def plot_regions(
     mdp: MDP,
-    path: str | Path,
+    path: str | Path | None = None,
     rollout: Mapping[str, np.ndarray] | None = None,
     *,
     title: str | None = None,
-) -> Path:
+) -> Any:
     """A region graph (the office laid out as in the paper, others on a circle) with each
-    region's APs; with a rollout, edge widths show how often each was travelled and node
-    labels how often each region was visited."""
+    region's APs; with a rollout, edge widths show how often each was travelled, node labels
+    how often each region was visited, and a red ring and ``✗n`` mark the regions where `n`
+    moves violated the task. Saved to `path` unless None; returns the figure."""
     names = mdp.state_names
     if all(n in OFFICE_LAYOUT for n in names):
         pos = [OFFICE_LAYOUT[n] for n in names]
     else:
         k = max(1, len(names))
         pos = [(math.cos(2 * math.pi * i / k), math.sin(2 * math.pi * i / k)) for i in range(k)]
-    fig = _figure(figsize=(9, 4.5), layout="constrained")
+    fig = _figure(figsize=(11 if rollout is not None else 9, 4.5), layout="constrained")
     ax = fig.subplots()
     moves: Counter[tuple[int, int]] = Counter()
     visits: Counter[int] = Counter()
+    bad: Counter[int] = Counter()
     if rollout is not None:
         s = [int(x) for x in rollout["s"]]
         visits.update(s)
+        bad.update(s[i] for i in _violating(rollout, len(s)))
         moves.update(tuple(sorted(p)) for p in zip(s, s[1:]) if p[0] != p[1])  # type: ignore[misc]
     top = max(moves.values(), default=1)
     for a, b in region_edges(mdp):
@@ -192,19 +226,35 @@ def plot_regions(
         probs = _ap_probabilities(mdp, i)
         colour = colours["obs"] if "obs" in probs else "white"
         x, y = pos[i]
-        ax.scatter([x], [y], s=1400, color=colour, edgecolors="black", zorder=2)
+        ring = {"edgecolors": "red", "linewidths": 3} if bad[i] else {"edgecolors": "black"}
+        ax.scatter([x], [y], s=1400, color=colour, zorder=2, **ring)
         text = name + (f"\n{visits[i]}" if rollout is not None else "")
+        text += f" ✗{bad[i]}" if bad[i] else ""
         ax.text(x, y, text, ha="center", va="center", fontsize=8, zorder=3)
     ax.set_aspect("equal")
     ax.margins(0.15)
     ax.axis("off")
+    if rollout is not None:
+        from matplotlib.lines import Line2D
+
+        handles = [
+            Line2D([], [], color="0.5", lw=4, label="edge width: moves along it"),
+            Line2D([], [], ls="", marker="o", ms=12, mfc="white", mec="black",
+                   label="region: name, visits"),
+            Line2D([], [], ls="", marker="o", ms=12, mfc="white", mec="red", mew=3,
+                   label="✗n: n violating moves there"),
+            Line2D([], [], ls="", marker="o", ms=12, mfc=colours["obs"], mec="black",
+                   label="obstacle (obs)"),
+        ]
+        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8)
     ax.set_title(title or ("region visits along the trajectory" if rollout is not None else "regions"))
     return _save(fig, path)
 
 
 def plot_trajectory(
-    policy: Policy, rollout: Mapping[str, np.ndarray], path: str | Path, **kwargs: Any
-) -> Path:
+    policy: Policy, rollout: Mapping[str, np.ndarray], path: str | Path | None = None,
+    **kwargs: Any,
+) -> Any:
     """The rollout on its MDP: :func:`plot_grid` for grids, :func:`plot_regions` otherwise."""
     mdp = policy.product.mdp
     if grid_cells(mdp) is not None:
@@ -215,13 +265,14 @@ def plot_trajectory(
 
 def plot_learning_curves(
     stats: Mapping[str, np.ndarray],
-    path: str | Path,
+    path: str | Path | None = None,
     *,
     window: int | None = None,
     title: str | None = None,
-) -> Path:
+) -> Any:
     """Per-episode return, earning (accepting) moves, violation cost and completed rounds,
-    each with its rolling mean over `window` episodes (default: 1 % of the run)."""
+    each with its rolling mean over `window` episodes (default: 1 % of the run); saved to
+    `path` unless None; returns the figure."""
     n = len(stats["return"])
     window = window or max(1, n // 100)
     fig = _figure(figsize=(10, 6), layout="constrained")
@@ -231,19 +282,23 @@ def plot_learning_curves(
     episodes = np.arange(1, n + 1)
     for ax, (key, label) in zip(axes, panels):
         values = np.asarray(stats[key], dtype=np.float64)
-        ax.plot(episodes, values, color="0.75", lw=0.5)
+        ax.plot(episodes, values, color="0.75", lw=0.5, label="per episode")
         ax.plot(episodes, rolling_mean(values, window), color="C0", lw=1.5,
                 label=f"rolling mean ({window} episodes)")
         ax.set_title(label, fontsize=10)
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
+    for ax in axes:
+        ax.legend(fontsize=8)
     for ax in axes[2:]:
         ax.set_xlabel("episode")
     fig.suptitle(title or "learning curves")
     return _save(fig, path)
 
 
-def _save(fig: Any, path: str | Path) -> Path:
+def _save(fig: Any, path: str | Path | None) -> Any:
+    """Write `fig` to `path` (atomically) unless None; returns the figure."""
     from ldgba_rl import _files
 
-    return _files.write_figure(fig, path, dpi=100)
+    if path is not None:
+        _files.write_figure(fig, path, dpi=100)
+    return fig

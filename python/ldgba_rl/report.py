@@ -15,19 +15,43 @@ def step_labels(policy: Policy, rollout: Mapping[str, np.ndarray]) -> list[froze
     return [frozenset(names) for names in policy.step_labels(dict(rollout))]
 
 
+def real_rounds(rollout: Mapping[str, np.ndarray]) -> int:
+    """How many of the rollout's completed rounds are **real**: no move of the round paid
+    violation cost, so every acceptance set of it was earned on a label that truly held. The
+    others are relaxed: the relaxed product let some move read a label that did not hold (a
+    faked visit), at a cost.
+
+    A round runs from the move that completed the previous round (included: the frontier
+    restarts without the sets that move marked, so its marks count for the new round too)
+    to the move that completes it."""
+    ends = np.flatnonzero(np.asarray(rollout["round"], dtype=bool))
+    if ends.size == 0:
+        return 0
+    starts = np.concatenate(([0], ends[:-1]))
+    bad = np.concatenate(([0], np.cumsum(np.asarray(rollout["cost"]) > 0)))
+    return int(np.sum(bad[ends + 1] - bad[starts] == 0))
+
+
 def rollout_summary(policy: Policy, rollout: Mapping[str, np.ndarray]) -> dict[str, Any]:
-    """``{"steps", "accepting_rounds", "violation_cost", "earning_moves", "epsilon_moves",
-    "ap_visits"}``; ``ap_visits`` counts, for every AP of the MDP, the steps whose real label
-    contains it (so a task violation shows up as visits of the AP it forbids)."""
+    """``{"steps", "accepting_rounds", "real_rounds", "relaxed_rounds", "violation_cost",
+    "violating_steps", "earning_moves", "epsilon_moves", "ap_visits"}``. ``accepting_rounds``
+    = ``real_rounds`` (no move of the round violated, see :func:`real_rounds`) +
+    ``relaxed_rounds``; ``ap_visits`` counts, for every AP of the MDP, the steps whose real
+    label contains it (so a task violation shows up as visits of the AP it forbids)."""
     aps = policy.product.mdp.aps
     visits = dict.fromkeys(aps, 0)
     for label in step_labels(policy, rollout):
         for ap in label:
             visits[ap] += 1
+    rounds = int(np.sum(rollout["round"]))
+    real = real_rounds(rollout)
     return {
         "steps": int(len(rollout["s"])),
-        "accepting_rounds": int(np.sum(rollout["round"])),
+        "accepting_rounds": rounds,
+        "real_rounds": real,
+        "relaxed_rounds": rounds - real,
         "violation_cost": int(np.sum(rollout["cost"])),
+        "violating_steps": int(np.sum(np.asarray(rollout["cost"]) > 0)),
         "earning_moves": int(np.sum(rollout["earned"])),
         "epsilon_moves": int(np.sum(rollout["epsilon"])),
         "ap_visits": visits,

@@ -137,8 +137,7 @@ def plots(folder: Path, name: str, result: TrainResult, rollout: dict[str, np.nd
 
     if not plot.available():
         return ["plots skipped: matplotlib is not installed (pip install matplotlib)"]
-    traj = plot.plot_trajectory(result.policy, rollout, folder / "trajectory.png",
-                                title=f"{name}: greedy trajectory")
-    curves = plot.plot_learning_curves(result.stats, folder / "learning_curves.png",
-                                       title=f"{name}: learning curves")
+    traj, curves = folder / "trajectory.png", folder / "learning_curves.png"
+    plot.plot_trajectory(result.policy, rollout, traj, title=f"{name}: greedy trajectory")
+    plot.plot_learning_curves(result.stats, curves, title=f"{name}: learning curves")
     return [f"plots: {traj}, {curves}"]
