@@ -128,3 +128,43 @@ def test_record_video_writes_a_file(tmp_path: Path) -> None:
     env.close()
     videos = list((tmp_path / "videos").glob("*.mp4"))
     assert videos and videos[0].stat().st_size > 1000
+
+
+def _returns(env: gym.Env, episodes: int, product_discount: bool) -> np.ndarray:
+    """Per-episode returns of a fixed state-feedback policy: Σ Π_{k<t} γ_k r_t (our
+    objective, `product_discount`) or Σ gamma^t r_t (a constant-γ learner's)."""
+    gamma = getattr(env, "gamma", 1.0)
+    out = np.empty(episodes)
+    for e in range(episodes):
+        obs, _ = env.reset(seed=e)
+        total, weight, t = 0.0, 1.0, 0
+        while True:
+            obs, r, term, trunc, info = env.step(int(obs) % 2)
+            total += (weight if product_discount else gamma**t) * r
+            weight *= info["discount"]
+            t += 1
+            if term or trunc:
+                break
+        out[e] = total
+    return out
+
+
+def test_discount_as_termination_gives_our_objective_to_a_constant_gamma() -> None:
+    from ldgba_rl.envs import DiscountAsTermination
+
+    # Strong discounts so that the two discount schemes really differ.
+    p = corridor_product(gamma=0.95, gamma_b=0.6)
+    ours = _returns(ProductEnv(p, horizon=60), 3000, product_discount=True)
+    wrapped = DiscountAsTermination(ProductEnv(p, horizon=60))
+    assert wrapped.gamma == 0.95
+    theirs = _returns(wrapped, 3000, product_discount=False)
+    naive = _returns(ProductEnv(p, horizon=60), 3000, product_discount=False)
+    se = np.hypot(ours.std(), theirs.std()) / np.sqrt(3000)
+    assert abs(ours.mean() - theirs.mean()) < 4 * se
+    # Without the wrapper a constant gamma = 0.95 measures something else.
+    assert abs(ours.mean() - naive.mean()) > 8 * se
+    with pytest.raises(ValueError, match="discount"):
+        bad = DiscountAsTermination(ProductEnv(p, horizon=5), gamma=0.5)
+        bad.reset(seed=0)
+        for _ in range(5):
+            bad.step(0)

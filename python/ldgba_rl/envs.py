@@ -18,7 +18,7 @@ from gymnasium.vector.utils import batch_space
 
 from ldgba_rl._ldgba import MDP, Automaton, EnvBatch, RelaxedProduct
 
-__all__ = ["ENV_ID", "ProductEnv", "VectorProductEnv"]
+__all__ = ["ENV_ID", "DiscountAsTermination", "ProductEnv", "VectorProductEnv"]
 
 ENV_ID = "ldgba_rl/Product-v0"
 """The registered id: ``gymnasium.make(ENV_ID, product=...)`` or ``scenario=...``, and
@@ -346,6 +346,52 @@ class VectorProductEnv(VectorEnv[Any, Any, Any]):
             "invalid_action": self.invalid_action,
         }
         return (_restore, (VectorProductEnv, self.product, self.num_envs, kwargs))
+
+
+class DiscountAsTermination(gym.Wrapper[Any, Any, Any, Any]):
+    """Lets a learner with one constant discount `gamma` (Stable-Baselines3, most deep-RL
+    code) optimise our objective E[Σ_t (Π_{k<t} γ_k) r_t], whose per-step discount γ_k is
+    ``info["discount"]``: after a move of discount γ_k the episode terminates with
+    probability 1 − γ_k / `gamma` (``info["discount_terminated"]`` says so).
+
+    Surviving to step t then has probability Π_{k<t} γ_k / `gamma`, independently of the
+    environment's own randomness, so for every policy the expected constant-`gamma` return
+    E[Σ_t gamma^t r_t] of the wrapped environment equals our objective's, and both have the
+    same optimal policies. `gamma` defaults to the largest per-step discount of the product,
+    max(γ, γ_B); a move whose discount exceeds `gamma` raises ``ValueError``.
+    """
+
+    def __init__(self, env: gym.Env[Any, Any], gamma: float | None = None) -> None:
+        super().__init__(env)
+        params = env.unwrapped.product.params  # type: ignore[attr-defined]
+        top = max(params["gamma"], params["gamma_b"]) if params["reward"] == "multi-discount" \
+            else params["gamma"]
+        self.gamma = float(top if gamma is None else gamma)
+        if not 0 < self.gamma <= 1:
+            raise ValueError(f"gamma must be in (0, 1], not {self.gamma}")
+        self._kill: np.random.Generator | None = None
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Any, dict[str, Any]]:
+        """Reset the environment; `seed` also seeds the termination draws."""
+        obs, info = self.env.reset(seed=seed, options=options)
+        if seed is not None:
+            self._kill = np.random.default_rng([seed % _SEED_MOD, 1])
+        elif self._kill is None:
+            self._kill = np.random.default_rng(int(self.env.np_random.integers(0, 2**63)))
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        """Step, then terminate with probability 1 − ``info["discount"]`` / `gamma`."""
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        disc = float(info["discount"])
+        if disc > self.gamma * (1 + 1e-12):
+            raise ValueError(f"a move has discount {disc} > gamma {self.gamma}")
+        assert self._kill is not None, "call reset() before step()"
+        killed = not terminated and bool(self._kill.random() >= disc / self.gamma)
+        info["discount_terminated"] = killed
+        return obs, reward, terminated or killed, truncated and not killed, info
 
 
 if ENV_ID not in gym.registry:
