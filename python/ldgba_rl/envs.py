@@ -391,7 +391,7 @@ class DiscountAsTermination(gym.Wrapper[Any, Any, Any, Any]):
         assert self._kill is not None, "call reset() before step()"
         killed = not terminated and bool(self._kill.random() >= disc / self.gamma)
         info["discount_terminated"] = killed
-        return obs, reward, terminated or killed, truncated and not killed, info
+        return obs, float(reward), terminated or killed, truncated and not killed, info
 
 
 if ENV_ID not in gym.registry:

@@ -58,7 +58,7 @@ class MapRenderer:
         self._marks = ax.scatter(
             np.empty(0), np.empty(0), marker="x", s=120, c="red", linewidths=2.5, zorder=5
         )
-        handles = [
+        handles: list[Any] = [
             Line2D([], [], marker="o", ls="", ms=9, mfc="tab:blue", mec="black", label="robot"),
             Line2D([], [], marker="o", ls="", ms=9, mfc="red", mec="black",
                    label="robot, last move violated"),
