@@ -70,7 +70,8 @@ def _model(name: str, args: argparse.Namespace) -> tuple[MDP, Scenario | None]:
         sc = Scenario.from_toml(path)
         return sc.mdp(), sc
     if not path.exists():
-        raise AnalysisCliError(f"cannot read MDP file {str(path)!r}: no such file")
+        hint = f"; {scenarios.suggest(name)}" if path.suffix in ("", ".toml") else ""
+        raise AnalysisCliError(f"cannot read MDP file {str(path)!r}: no such file{hint}")
     return model_cli.load(path, args), None
 
 
@@ -95,18 +96,19 @@ def _run_check(args: argparse.Namespace, out: TextIO) -> int:
     mdp, scenario = _model(args.model, args)
     aut = _task(args, scenario)
     hard = args.hard if args.hard is not None else (scenario.hard if scenario else None)
-    _check_aps(aut, mdp)
+    _check_aps(aut, mdp, args.model)
     print(json.dumps(exact.check(mdp, aut, hard)), file=out)
     return 0
 
 
-def _check_aps(aut: Automaton, mdp: MDP) -> None:
-    """A formula AP that is not one of the model's labels is an ``UnknownApError``."""
+def _check_aps(aut: Automaton, mdp: MDP, model: str) -> None:
+    """A formula AP that is not one of the model's labels is an ``UnknownApError`` naming
+    the model file."""
     for ap in aut.aps:
         if ap not in mdp.aps:
             labels = ", ".join(f"'{a}'" for a in mdp.aps) or "(none)"
-            err = UnknownApError(f"unknown atomic proposition '{ap}' in the formula; the "
-                                 f"model's labels are {labels}")
+            err = UnknownApError(f"{model}: unknown atomic proposition '{ap}' in the formula; "
+                                 f"the model's labels are {labels}")
             err.ap, err.aps = ap, list(mdp.aps)
             raise err
 

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 import tempfile
 import time
@@ -11,7 +12,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TextIO
 
-from ldgba_rl import _toml, model_cli, models, run, scenarios
+import tomli_w
+
+from ldgba_rl import model_cli, models, run, scenarios
 from ldgba_rl._ldgba import RelaxedProduct, param_specs
 from ldgba_rl.run import RunFolderError
 from ldgba_rl.scenario import REWARDS, Scenario, ScenarioError
@@ -25,6 +28,8 @@ else:  # pragma: no cover - exercised on 3.10 only
 __all__ = ["RunFolderError", "add_demo", "add_train", "model_scenario"]
 
 EXIT_INTERRUPTED = 130
+
+log = logging.getLogger(__name__)
 
 
 def _non_negative_float(text: str) -> float:
@@ -68,7 +73,8 @@ def add_train(sub: Any, positive_int: Callable[[str], int]) -> None:
         "and write a run folder: config.toml, policy.json, stats.npz, report.json and PNG plots.",
     )
     p.add_argument("scenario", metavar="SCENARIO.toml|MODEL",
-                   help="a scenario file, the name of a shipped one (case1, ..., table1_40), or "
+                   help="a scenario file, the name of a shipped one ("
+                   + ", ".join(scenarios.names()) + "), or "
                    "a model file (.json, .drn, .tra, .prism/.nm/.pm, .jani) with --formula")
     p.add_argument("--formula", metavar="PHI",
                    help="the LTL task, for a model file (the scenario's [train] defaults apply)")
@@ -116,7 +122,12 @@ def add_demo(sub: Any, positive_int: Callable[[str], int]) -> None:
 
 
 def _load(name: str) -> Scenario:
-    return Scenario.from_toml(scenarios.find(name))
+    path = scenarios.find(name)
+    if not path.exists():
+        # Neither a file nor a shipped name: often a misspelt shipped name.
+        raise ScenarioError(f"no such file, nor a shipped scenario; {scenarios.suggest(name)}",
+                            name)
+    return Scenario.from_toml(path)
 
 
 def _is_model(name: str, args: argparse.Namespace) -> bool:
@@ -148,7 +159,7 @@ def model_scenario(path: str | Path, formula: str, *, format: str | None = None,
     # A scenario file must say how long it trains; here the parameter table's defaults.
     train = {s["name"]: s["default"] for s in param_specs() if s["name"] in ("episodes", "horizon")}
     doc.update({"mdp": mdp, "train": train})
-    return Scenario.from_text(_toml.dumps(doc), source=str(p), name=p.stem)
+    return Scenario.from_text(tomli_w.dumps(doc, multiline_strings=True), source=str(p), name=p.stem)
 
 
 def _train_scenario(args: argparse.Namespace) -> Scenario:
@@ -201,6 +212,10 @@ def _run_train(args: argparse.Namespace, out: TextIO) -> int:
     t0 = time.perf_counter()
     product = scenario.product(mdp=mdp)
     timings["product"] = time.perf_counter() - t0
+    log.info("%s: %d product states, %d state-action pairs; training %d episodes into %s",
+             scenario.name, product.num_states, product.num_pairs,
+             scenario.train_params["episodes"], folder)
+    log.debug("parameters: %s", scenario.train_params)
     run.prepare(folder, args.force or args.resume is not None)
     t0 = time.perf_counter()
     result, interrupted = _train(scenario, not args.no_progress, args.checkpoint,
@@ -212,7 +227,8 @@ def _run_train(args: argparse.Namespace, out: TextIO) -> int:
     print(
         f"{scenario.name}: {result.episodes} episodes, {result.steps} steps in "
         f"{result.seconds:.1f} s ({result.steps_per_second / 1e6:.2f} M steps/s); greedy rollout "
-        f"of {roll['steps']} steps: {roll['accepting_rounds']} rounds, "
+        f"of {roll['steps']} steps: {roll['real_rounds']} real rounds "
+        f"(+{roll['relaxed_rounds']} relaxed), "
         f"violation cost {roll['violation_cost']}",
         file=out,
     )
@@ -252,7 +268,7 @@ def _run_demo(args: argparse.Namespace, out: TextIO) -> int:
     summary = run.report(scenario, result, rollout)["rollout"]
     ex = run.exact_block(result, "always")
     assert ex is not None
-    per_1000 = 1000 * summary["accepting_rounds"] / max(1, summary["steps"])
+    per_1000 = 1000 * summary["real_rounds"] / max(1, summary["steps"])
     visits = ", ".join(f"{ap} {n}" for ap, n in summary["ap_visits"].items())
     lines = [
         f"ldgba-rl demo: {scenario.description}",
@@ -264,9 +280,12 @@ def _run_demo(args: argparse.Namespace, out: TextIO) -> int:
         f"({result.steps_per_second / 1e6:.2f} M steps/s)"
         + (" - interrupted" if interrupted else ""),
         f"  greedy rollout of {summary['steps']} steps from the start:",
-        f"    rounds     {summary['accepting_rounds']} ({per_1000:.1f} per 1000 steps; a round "
-        "visits b1, b2 and b3)",
-        f"    violations {summary['violation_cost']} (cost summed over the steps)",
+        f"    real rounds    {summary['real_rounds']} ({per_1000:.1f} per 1000 steps; b1, b2 "
+        "and b3 each truly seen, no move of the round violating the task)",
+        f"    relaxed rounds {summary['relaxed_rounds']} (some move of the round paid violation "
+        "cost: a faked visit)",
+        f"    violations {summary['violation_cost']} (cost summed over "
+        f"{summary['violating_steps']} violating steps)",
         f"    AP visits  {visits}",
         f"  exact analysis on the known model ({ex['seconds']:.1f} s):",
         f"    Pr(task) of the greedy policy {ex['p_exact']:.6f} (best possible {ex['max_p_phi']:.6f})",

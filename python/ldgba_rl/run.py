@@ -8,18 +8,29 @@ config.toml`` reruns it), ``policy.json``, ``stats.npz``, ``report.json`` and, w
 from __future__ import annotations
 
 import json
-import os
+import logging
+import platform
+import shlex
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from datetime import datetime, timezone
 from typing import Any
 
 import numpy as np
 
+from ldgba_rl import _files
 from ldgba_rl import exact as exact_analysis
 from ldgba_rl.report import rollout_summary
 from ldgba_rl.scenario import Scenario
 from ldgba_rl.training import TrainResult
+
+log = logging.getLogger(__name__)
+
+command_line: list[str] | None = None
+"""The command line that reports record; the CLI sets it (``ldgba-rl ARGS``), else
+``sys.argv``."""
 
 ROLLOUT_STEPS = 10_000
 """Length of the greedy rollout that reports evaluate."""
@@ -45,9 +56,28 @@ def exact_skipped(result: TrainResult, when: str) -> str | None:
 
 def exact_block(result: TrainResult, when: str) -> dict[str, Any] | None:
     """The ``exact`` block of ``report.json``; `when` is "auto", "always" or "never"."""
+    product = result.product
+    assert product is not None
     if exact_skipped(result, when) is not None:
+        log.info("exact analysis skipped (exact=%s, %d product states, auto limit %d)",
+                 when, product.num_states, EXACT_AUTO_LIMIT)
         return None
+    log.info("exact analysis of the greedy policy (%d product states)", product.num_states)
     return exact_analysis.exact(result.policy)
+
+
+def provenance() -> dict[str, Any]:
+    """Who wrote a report and when: package version, command line, UTC time, Python."""
+    from ldgba_rl import __version__
+
+    return {
+        "package": "ldgba-rl",
+        "version": __version__,
+        "command": shlex.join(command_line if command_line is not None else sys.argv),
+        "utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "python": platform.python_version(),
+        "platform": platform.platform(terse=True),
+    }
 
 
 class RunFolderError(Exception):
@@ -61,13 +91,6 @@ def prepare(folder: Path, force: bool) -> None:
     if folder.is_dir() and any(folder.iterdir()) and not force:
         raise RunFolderError(f"{folder} exists and is not empty; use --force to write into it")
     folder.mkdir(parents=True, exist_ok=True)
-
-
-def _write_text(path: Path, text: str) -> None:
-    # Through a temporary file and a rename, so an interrupted write leaves no torn file.
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def report(
@@ -96,6 +119,7 @@ def report(
         "config": result.config,
         "rollout": rollout_summary(result.policy, rollout),
         "exact": exact,
+        "provenance": provenance(),
     }
 
 
@@ -119,14 +143,17 @@ def write(
     ex = exact_block(result, exact)
     times["exact"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    _write_text(folder / "config.toml", scenario.to_toml())
+    # Every file through a temporary file, fsync and rename (ldgba_rl._files; the policy's
+    # Rust writer does the same), so an interrupted run leaves no torn file.
+    _files.write_text(folder / "config.toml", scenario.to_toml())
     result.policy.save(folder / "policy.json")
-    np.savez(folder / "stats.npz", **result.stats)
+    _files.write_npz(folder / "stats.npz", result.stats)
     rollout = result.policy.rollout(ROLLOUT_STEPS, result.config["seed"])
     rep = report(scenario, result, rollout, ex)
     rep["exact_skipped"] = exact_skipped(result, exact)
     rep["plots"] = {"skipped": "not drawn yet (interrupted while plotting)"}
-    _write_text(folder / "report.json", json.dumps(rep, indent=2) + "\n")
+    _files.write_text(folder / "report.json", json.dumps(rep, indent=2) + "\n")
+    log.info("wrote %s: config.toml, policy.json, stats.npz, report.json", folder)
     times["report"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     lines, rep["plots"] = plot_files(folder, scenario.name, result, rollout)
@@ -134,7 +161,7 @@ def write(
         say(line)
     times["plots"] = time.perf_counter() - t0
     rep["timings"] = {k: round(v, 3) for k, v in times.items()}
-    _write_text(folder / "report.json", json.dumps(rep, indent=2) + "\n")
+    _files.write_text(folder / "report.json", json.dumps(rep, indent=2) + "\n")
     return rep
 
 
@@ -150,13 +177,12 @@ def plot_files(folder: Path, name: str, result: TrainResult, rollout: dict[str, 
     from ldgba_rl import plot
 
     if not plot.available():
-        why = "matplotlib is not installed (pip install 'ldgba-rl[plot]')"
+        why = "matplotlib is not installed (pip install matplotlib)"
         return [f"plots skipped: {why}"], {"skipped": why}
     kind = plot.trajectory_kind(result.policy.product.mdp)
-    traj = plot.plot_trajectory(result.policy, rollout, folder / "trajectory.png",
-                                title=f"{name}: greedy trajectory")
-    curves = plot.plot_learning_curves(result.stats, folder / "learning_curves.png",
-                                       title=f"{name}: learning curves")
+    traj, curves = folder / "trajectory.png", folder / "learning_curves.png"
+    plot.plot_trajectory(result.policy, rollout, traj, title=f"{name}: greedy trajectory")
+    plot.plot_learning_curves(result.stats, curves, title=f"{name}: learning curves")
     lines = [f"plots: {traj}, {curves}"]
     if kind == "visits":
         lines.append(f"plots: the trajectory shows the states the greedy rollout visits (at most "
