@@ -101,7 +101,7 @@ def _run_check(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
-def _check_aps(aut: Automaton, mdp: MDP, model: str) -> None:
+def _check_aps(aut: Automaton, mdp: MDP, model: str = "the model") -> None:
     """A formula AP that is not one of the model's labels is an ``UnknownApError`` naming
     the model file."""
     for ap in aut.aps:
