@@ -224,7 +224,7 @@ fn check_tolerance(tolerance: f64) -> PyResult<()> {
 fn same_product(product: &PyProduct, policy: &Policy) -> PyResult<()> {
     let (a, b) = (product.core(), &policy.product);
     // One identity for every product check (product/serial.rs).
-    if Arc::ptr_eq(a, b) || a.same_as(b) {
+    if a.same_as(b) {
         Ok(())
     } else {
         Err(PyValueError::new_err(

@@ -194,11 +194,7 @@ impl PyMdp {
         path: &Bound<'_, PyAny>,
         constants: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
-        let models = py.import("ldgba_rl.models")?;
-        Ok(models
-            .getattr("from_prism")?
-            .call1((path, constants))?
-            .unbind())
+        storm_model(py, "from_prism", path, constants)
     }
 
     /// Build a JANI model with Storm; see `ldgba_rl.models.from_jani`.
@@ -209,11 +205,7 @@ impl PyMdp {
         path: &Bound<'_, PyAny>,
         constants: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
-        let models = py.import("ldgba_rl.models")?;
-        Ok(models
-            .getattr("from_jani")?
-            .call1((path, constants))?
-            .unbind())
+        storm_model(py, "from_jani", path, constants)
     }
 
     /// The paper's unicycle robot on an ASCII map; `start` is (row, col[, heading]).
@@ -403,4 +395,15 @@ impl PyMdp {
             self.inner.num_choices(),
         ))
     }
+}
+
+/// A model built by Storm through `ldgba_rl.models.<loader>` (the Python side owns stormpy).
+fn storm_model(
+    py: Python<'_>,
+    loader: &str,
+    path: &Bound<'_, PyAny>,
+    constants: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Py<PyAny>> {
+    let models = py.import("ldgba_rl.models")?;
+    Ok(models.getattr(loader)?.call1((path, constants))?.unbind())
 }

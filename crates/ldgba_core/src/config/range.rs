@@ -8,8 +8,6 @@ use serde_json::Value;
 pub enum Range {
     /// An integer at least the bound (and at most `u64::MAX`).
     IntAtLeast(u64),
-    /// An integer in `lo..=hi`.
-    IntIn(u64, u64),
     /// A number in [0, 1].
     Unit,
     /// A number in (0, 1).
@@ -33,7 +31,6 @@ impl Range {
     pub fn describe(&self) -> String {
         match *self {
             Range::IntAtLeast(lo) => format!("an integer >= {lo}"),
-            Range::IntIn(lo, hi) => format!("an integer in [{lo}, {hi}]"),
             Range::Unit => "a number in [0, 1]".into(),
             Range::OpenUnit => "a number in (0, 1)".into(),
             Range::NonNegative => "a finite number >= 0".into(),
@@ -53,7 +50,6 @@ impl Range {
         let num = |v: &Value| v.as_f64().filter(|x| x.is_finite() && !v.is_boolean());
         match *self {
             Range::IntAtLeast(lo) => v.as_u64().is_some_and(|x| x >= lo),
-            Range::IntIn(lo, hi) => v.as_u64().is_some_and(|x| (lo..=hi).contains(&x)),
             Range::Unit => num(v).is_some_and(|x| (0.0..=1.0).contains(&x)),
             Range::OpenUnit => num(v).is_some_and(|x| x > 0.0 && x < 1.0),
             Range::NonNegative => num(v).is_some_and(|x| x >= 0.0),

@@ -104,6 +104,9 @@ impl ProductAcceptance {
     }
 
     fn inf_union(&self) -> u64 {
-        self.dnf().iter().fold(0, |f, &(_, inf)| f | inf)
+        match self {
+            ProductAcceptance::GeneralizedBuchi { .. } => self.all_sets(),
+            ProductAcceptance::Rabin { pairs } => pairs.iter().fold(0, |f, &(_, inf)| f | inf),
+        }
     }
 }

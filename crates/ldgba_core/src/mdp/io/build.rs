@@ -370,3 +370,21 @@ fn unique_names(names: Vec<Option<String>>) -> Vec<String> {
         (0..names.len()).map(|i| format!("s{i}")).collect()
     }
 }
+
+/// A builder error (which knows only the line) moved to the column of its token.
+pub(super) fn at_column(e: MdpError, offset: usize) -> MdpError {
+    match e {
+        MdpError::Syntax {
+            format,
+            message,
+            line,
+            ..
+        } => MdpError::Syntax {
+            format,
+            message,
+            line,
+            column: offset + 1,
+        },
+        other => other,
+    }
+}

@@ -265,7 +265,8 @@ impl Body {
         }
         rest = skip_rewards(pos, line, rest)?;
         for (o, label) in labels(pos, line, rest)? {
-            b.label(pos, state, label).map_err(|e| relocate(e, o))?;
+            b.label(pos, state, label)
+                .map_err(|e| super::build::at_column(e, o))?;
         }
         Ok(())
     }
@@ -397,23 +398,5 @@ fn labels<'a>(pos: &Pos, line: &str, mut rest: &'a str) -> Result<Vec<(usize, &'
             out.push((o, name));
             rest = after;
         }
-    }
-}
-
-/// A label error with the column of the label (the builder only knows the line).
-fn relocate(e: MdpError, offset: usize) -> MdpError {
-    match e {
-        MdpError::Syntax {
-            format,
-            message,
-            line,
-            ..
-        } => MdpError::Syntax {
-            format,
-            message,
-            line,
-            column: offset + 1,
-        },
-        other => other,
     }
 }

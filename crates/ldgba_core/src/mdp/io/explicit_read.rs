@@ -261,7 +261,8 @@ fn lab_header(b: &mut Builder, pos: &Pos, line: &str) -> Result<Vec<Option<Strin
             }
             *slot = Some(name.to_string());
         }
-        b.declare_label(pos, name).map_err(|e| at(e, o))?;
+        b.declare_label(pos, name)
+            .map_err(|e| super::build::at_column(e, o))?;
     }
     Ok(names)
 }
@@ -365,22 +366,4 @@ fn read_sta<S: BufRead>(mut lines: Lines<S>, b: &mut Builder) -> Result<(), MdpE
             .err(0, "empty file: expected the header (x,y,...)"));
     }
     Ok(())
-}
-
-/// An error of the builder with the column of the token.
-fn at(e: MdpError, offset: usize) -> MdpError {
-    match e {
-        MdpError::Syntax {
-            format,
-            message,
-            line,
-            ..
-        } => MdpError::Syntax {
-            format,
-            message,
-            line,
-            column: offset + 1,
-        },
-        other => other,
-    }
 }
