@@ -198,16 +198,19 @@ class _TrainParams(TypedDict, total=False):
     zero_cost_exploration: float
     counterfactual: bool
     q_init: float
+    sat_tolerance: float
 
 class _ProductParams(TypedDict, total=False):
     """The product parameters of ``param_specs()`` (group "product"), as keywords."""
 
     mode: Literal["relaxed", "standard", "plain", "rabin"]
-    reward: Literal["multi-discount", "paper"]
+    reward: Literal["lexicographic", "multi-discount", "paper"]
     beta: float
     gamma: float
     gamma_b: float
     r_acc: float
+    sat_gamma: float
+    sat_gamma_b: float
     hard_penalty: float | None
     max_pairs: int
 
@@ -358,7 +361,7 @@ class RelaxedProduct:
         """"relaxed", "standard" or "plain"."""
     @property
     def reward(self) -> str:
-        """"multi-discount" or "paper"."""
+        """"lexicographic", "multi-discount" or "paper"."""
     @property
     def beta(self) -> float:
         """Weight of the violation cost."""
@@ -420,6 +423,9 @@ class Trainer:
     @property
     def q(self) -> npt.NDArray[np.float64]:
         """A copy of the Q-table."""
+    @property
+    def q_sat(self) -> npt.NDArray[np.float64]:
+        """A copy of the satisfaction Q-table of the lexicographic reward (empty otherwise)."""
     @property
     def visits(self) -> npt.NDArray[np.uint32]:
         """A copy of the visit counts."""
@@ -666,8 +672,11 @@ def compare_optimum(
 ) -> dict[str, Any]:
     """A policy (or a Q-table's greedy policy) against the optimum of the training objective."""
 
-def optimal_policy(product: RelaxedProduct, *, tolerance: float = 1e-10) -> Policy:
-    """An optimal policy of the product's training objective (value iteration)."""
+def optimal_policy(
+    product: RelaxedProduct, *, tolerance: float = 1e-10, learned: bool = False
+) -> Policy:
+    """An optimal policy of the product's training objective (value iteration); with the
+    lexicographic reward and ``learned=True``, of the learner's discounted stand-in for it."""
 
 def guidance(product: RelaxedProduct, witness: Policy | None = None) -> Guidance:
     """Theorem 1 bounds on r_acc/β and γ."""

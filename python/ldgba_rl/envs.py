@@ -364,8 +364,8 @@ class DiscountAsTermination(gym.Wrapper[Any, Any, Any, Any]):
     def __init__(self, env: gym.Env[Any, Any], gamma: float | None = None) -> None:
         super().__init__(env)
         params = env.unwrapped.product.params  # type: ignore[attr-defined]
-        top = max(params["gamma"], params["gamma_b"]) if params["reward"] == "multi-discount" \
-            else params["gamma"]
+        top = params["gamma"] if params["reward"] == "paper" \
+            else max(params["gamma"], params["gamma_b"])
         self.gamma = float(top if gamma is None else gamma)
         if not 0 < self.gamma <= 1:
             raise ValueError(f"gamma must be in (0, 1], not {self.gamma}")

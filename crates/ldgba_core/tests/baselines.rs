@@ -102,7 +102,7 @@ fn dra_product_learns_case1_like_the_ldgba() {
     use ldgba_core::analysis::{evaluate, feasibility};
     use ldgba_core::learn::{Policy, TrainConfig, Trainer};
     use ldgba_core::mdp::{paper_case1, PAPER_CASE1_TASK};
-    use ldgba_core::product::{Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
+    use ldgba_core::product::{Product, ProductMode, RewardConfig, RewardMode, DEFAULT_MAX_PAIRS};
     use std::sync::Arc;
 
     let mdp = paper_case1().unwrap();
@@ -125,7 +125,10 @@ fn dra_product_learns_case1_like_the_ldgba() {
             &mdp,
             &d,
             ProductMode::Rabin,
-            RewardConfig::default(),
+            RewardConfig {
+                mode: RewardMode::MultiDiscount,
+                ..RewardConfig::default()
+            },
             DEFAULT_MAX_PAIRS,
         )
         .unwrap(),

@@ -5,14 +5,19 @@
 use ldgba_core::analysis::{evaluate, policy_value, start_states, value_iteration};
 use ldgba_core::learn::{Policy, TrainConfig, Trainer};
 use ldgba_core::mdp::{paper_case1, PAPER_CASE1_TASK};
-use ldgba_core::product::{Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
+use ldgba_core::product::{Product, ProductMode, RewardConfig, RewardMode, DEFAULT_MAX_PAIRS};
 use ldgba_core::{translate, TranslateOptions};
 use std::sync::Arc;
 
 fn case1(mode: ProductMode) -> Arc<Product> {
     let mdp = paper_case1().unwrap();
     let aut = translate(PAPER_CASE1_TASK, &TranslateOptions::default()).unwrap();
-    Arc::new(Product::new(&mdp, &aut, mode, RewardConfig::default(), DEFAULT_MAX_PAIRS).unwrap())
+    // The single-table learner (the lexicographic one has its own tests).
+    let reward = RewardConfig {
+        mode: RewardMode::MultiDiscount,
+        ..RewardConfig::default()
+    };
+    Arc::new(Product::new(&mdp, &aut, mode, reward, DEFAULT_MAX_PAIRS).unwrap())
 }
 
 fn trained(p: &Arc<Product>, episodes: u64, seed: u64, counterfactual: bool) -> Trainer {

@@ -338,17 +338,32 @@ pub fn compare_optimum<'py>(
     d.set_item("fraction_optimal_actions", c.fraction_optimal_actions)?;
     d.set_item("states_compared", c.states_compared)?;
     d.set_item("sweeps", c.optimum.sweeps)?;
+    d.set_item("optimal_sat_value", c.optimal_sat_value)?;
     Ok(d)
 }
 
 /// An optimal policy of the product's training objective (value iteration, then the first
 /// action within tolerance of the optimum in every state).
+///
+/// With the lexicographic reward the first stage maximizes Pr(φ) (the objective); with
+/// `learned=True` it maximizes the learner's discounted satisfaction value instead
+/// (docs/objective.md), to see how faithful the learner's target itself is.
 #[pyfunction]
-#[pyo3(signature = (product, *, tolerance=1e-10))]
-pub fn optimal_policy(py: Python<'_>, product: &PyProduct, tolerance: f64) -> PyResult<PyPolicy> {
+#[pyo3(signature = (product, *, tolerance=1e-10, learned=false))]
+pub fn optimal_policy(
+    py: Python<'_>,
+    product: &PyProduct,
+    tolerance: f64,
+    learned: bool,
+) -> PyResult<PyPolicy> {
     check_tolerance(tolerance)?;
     let opts = OptimumOptions {
         tolerance,
+        sat: if learned {
+            analysis::SatValue::Learned
+        } else {
+            analysis::SatValue::Probability
+        },
         ..OptimumOptions::default()
     };
     let p = product.core();

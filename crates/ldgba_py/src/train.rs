@@ -2,9 +2,7 @@
 //! chunk with the GIL released, checking for Ctrl-C in between.
 
 use ldgba_core::config::{Group, Params};
-use ldgba_core::learn::{
-    check_training_memory, run_parallel, EpisodeStats, Policy, TrainConfig, Trainer,
-};
+use ldgba_core::learn::{check_training_memory, run_parallel, EpisodeStats, TrainConfig, Trainer};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::PyTypeError;
 use pyo3::exceptions::PyValueError;
@@ -139,6 +137,12 @@ impl PyTrainer {
         PyArray1::from_slice(py, self.inner.q())
     }
 
+    /// A copy of the satisfaction Q-table of the lexicographic reward (empty otherwise).
+    #[getter]
+    fn q_sat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.q_sat())
+    }
+
     /// A copy of the visit counts N(x, u).
     #[getter]
     fn visits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
@@ -193,9 +197,7 @@ impl PyTrainer {
     fn greedy_policy(&self, py: Python<'_>, seed: i128) -> PyResult<PyPolicy> {
         let seed = self::seed(seed)?;
         let t = &self.inner;
-        let policy = detached(py, "greedy_policy", move || {
-            Policy::greedy(t.product().clone(), t.q(), seed)
-        })?;
+        let policy = detached(py, "greedy_policy", move || t.greedy_policy(seed))?;
         Ok(PyPolicy::from_core(policy))
     }
 

@@ -117,7 +117,9 @@ pub fn guidance(product: &Product, witness: Option<&Policy>) -> Result<Guidance,
     let r = &product.reward;
     let (r_acc, beta) = match r.mode {
         RewardMode::Paper => (r.r_acc, r.beta),
-        RewardMode::MultiDiscount => (1.0 - r.gamma_b, r.beta * (1.0 - r.gamma_b)),
+        RewardMode::MultiDiscount | RewardMode::Lexicographic => {
+            (1.0 - r.gamma_b, r.beta * (1.0 - r.gamma_b))
+        }
     };
     let ratio = r_acc / beta;
     let m = explicit_product(product, &product_start(product), DEFAULT_MAX_STATES)?;
@@ -395,7 +397,7 @@ impl Guidance {
              {}, largest violation cost {}, {} acceptance sets.",
             self.states, self.min_prob, self.max_cost, self.sets
         );
-        if self.mode == RewardMode::MultiDiscount {
+        if self.mode != RewardMode::Paper {
             let _ = writeln!(
                 s,
                 "Reward mode multi-discount: read as r_acc = 1 − γ_B = {}, β = β·(1 − γ_B) = {}, \

@@ -9,6 +9,7 @@ mod explicit;
 mod export;
 mod feasibility;
 mod guidance;
+mod lexicographic;
 mod mec;
 mod optimum;
 mod reach;
@@ -24,6 +25,7 @@ pub use feasibility::{
     feasibility, feasibility_hard, feasibility_with, Feasibility, FeasibilityOptions, Scheduler,
 };
 pub use guidance::{guidance, Binding, Bounds, Guidance, Witness};
+pub use lexicographic::{lexicographic_optimum, SatOptimum, SatValue, SAT_ACTION_TOLERANCE};
 pub use mec::{accepting_mecs, mec_decomposition, Mec};
 pub use optimum::{compare_policy, compare_q, optimal_policy, Comparison, OptimumOptions};
 pub use reach::{can_reach, max_reachability, prob1_states, Reachability, DEFAULT_EPSILON};

@@ -4,9 +4,10 @@
 
 use super::error::AnalysisError;
 use super::explicit::product_start;
+use super::lexicographic::{lexicographic_optimum, SatValue};
 use super::value_iteration::{policy_value, value_iteration, Optimum};
 use crate::learn::Policy;
-use crate::product::Product;
+use crate::product::{Product, RewardMode};
 use std::sync::Arc;
 
 /// Parameters of the comparison.
@@ -20,6 +21,9 @@ pub struct OptimumOptions {
     /// An action counts as optimal when its Q* is within `action_tolerance · max(1, |V*|)`
     /// of V*.
     pub action_tolerance: f64,
+    /// Lexicographic reward: which satisfaction value the first stage maximizes (Pr(φ),
+    /// the objective, or the learner's discounted stand-in for it).
+    pub sat: SatValue,
 }
 
 impl Default for OptimumOptions {
@@ -28,6 +32,7 @@ impl Default for OptimumOptions {
             tolerance: 1e-10,
             max_sweeps: 1_000_000,
             action_tolerance: 1e-6,
+            sat: SatValue::Probability,
         }
     }
 }
@@ -46,8 +51,25 @@ pub struct Comparison {
     pub fraction_optimal_actions: f64,
     /// Number of states that fraction is taken over.
     pub states_compared: usize,
-    /// The optimum itself (values and Q* of every reachable state).
+    /// The optimum itself (values and Q* of every reachable state; for the lexicographic
+    /// reward the second value's, −∞ for the actions that lose satisfaction).
     pub optimum: Optimum,
+    /// Lexicographic reward: max Pr(φ) at the start, as the optimum's first stage has it.
+    pub optimal_sat_value: Option<f64>,
+}
+
+/// The optimum of the product's training objective (lexicographic for that reward).
+fn optimum_of(p: &Product, starts: &[u32], opts: &OptimumOptions) -> (Optimum, Option<Vec<f64>>) {
+    if p.reward.mode == RewardMode::Lexicographic {
+        let (opt, sat) =
+            lexicographic_optimum(p, starts, opts.tolerance, opts.max_sweeps, opts.sat);
+        (opt, Some(sat.values))
+    } else {
+        (
+            value_iteration(p, starts, opts.tolerance, opts.max_sweeps),
+            None,
+        )
+    }
 }
 
 /// Compare the greedy policy of a learned Q-table (ties broken as by [`Policy::greedy`]
@@ -64,6 +86,13 @@ pub fn compare_q(
             product.num_pairs()
         )));
     }
+    if product.reward.mode == RewardMode::Lexicographic {
+        return Err(AnalysisError::Mismatch(
+            "the lexicographic reward's greedy policy reads two Q-tables: compare the \
+             policy (Trainer.greedy_policy) instead of one table"
+                .into(),
+        ));
+    }
     compare_policy(&Policy::greedy(product.clone(), q, 0), opts)
 }
 
@@ -79,7 +108,7 @@ pub fn compare_policy(policy: &Policy, opts: &OptimumOptions) -> Result<Comparis
     }
     let start = product_start(p);
     let starts: Vec<u32> = start.iter().map(|s| s.0).collect();
-    let opt = value_iteration(p, &starts, opts.tolerance, opts.max_sweeps);
+    let (opt, sat) = optimum_of(p, &starts, opts);
     let v = policy_value(p, &policy.actions, &starts, opts.tolerance, opts.max_sweeps);
     let at_start = |v: &[f64]| -> f64 { start.iter().map(|&(x, w)| w * v[x as usize]).sum() };
     let (optimal_value, greedy_value) = (at_start(&opt.values), at_start(&v));
@@ -95,6 +124,7 @@ pub fn compare_policy(policy: &Policy, opts: &OptimumOptions) -> Result<Comparis
         },
         states_compared: total,
         optimum: opt,
+        optimal_sat_value: sat.as_deref().map(at_start),
     })
 }
 
@@ -107,7 +137,7 @@ pub fn optimal_policy(
 ) -> Result<(Policy, Optimum), AnalysisError> {
     let p = &**product;
     let starts: Vec<u32> = product_start(p).iter().map(|s| s.0).collect();
-    let opt = value_iteration(p, &starts, opts.tolerance, opts.max_sweeps);
+    let opt = optimum_of(p, &starts, opts).0;
     let rel = opts.action_tolerance;
     let actions = (0..p.num_states())
         .map(|x| {
@@ -207,7 +237,10 @@ mod tests {
                 &mdp,
                 &aut,
                 ProductMode::Relaxed,
-                RewardConfig::default(),
+                RewardConfig {
+                    mode: crate::product::RewardMode::MultiDiscount,
+                    ..RewardConfig::default()
+                },
                 DEFAULT_MAX_PAIRS,
             )
             .unwrap(),

@@ -115,10 +115,12 @@ params! {
     Train counterfactual: bool = false, Range::Bool;
     /// Initial value of every Q entry (above 0: optimistic, drives exploration to far states).
     Train q_init: f64 = 0.0, Range::Finite;
+    /// Lexicographic reward: slack within which a learned satisfaction value counts as the best.
+    Train sat_tolerance: f64 = 0.01, Range::Unit;
     /// Which product is learned on.
     Product mode: ProductMode = ProductMode::Relaxed, Range::OneOf(ProductMode::NAMES);
     /// Reward scheme.
-    Product reward: RewardMode = RewardMode::MultiDiscount, Range::OneOf(RewardMode::NAMES);
+    Product reward: RewardMode = RewardMode::Lexicographic, Range::OneOf(RewardMode::NAMES);
     /// Weight of the violation cost.
     Product beta: f64 = 1.0, Range::NonNegative;
     /// Discount of non-earning moves (of all moves with the paper's reward).
@@ -127,6 +129,10 @@ params! {
     Product gamma_b: f64 = 0.9, Range::OpenUnit;
     /// Accepting reward (paper's reward).
     Product r_acc: f64 = 10.0, Range::Finite;
+    /// Discount of non-earning real moves in the satisfaction value (lexicographic reward).
+    Product sat_gamma: f64 = 1.0, Range::UnitOpenLeft;
+    /// Discount of earning real moves in the satisfaction value (lexicographic reward).
+    Product sat_gamma_b: f64 = 0.99, Range::OpenUnit;
     /// Penalty of a hard-task violation; unset: large enough that no violation pays.
     Product hard_penalty: Option<f64> = None, Range::OptionalNonNegative;
     /// Cap on the product's state-action pairs (the Q-table's length).
@@ -221,6 +227,7 @@ impl Params {
             seed: self.seed,
             counterfactual: self.counterfactual,
             q_init: self.q_init,
+            sat_tolerance: self.sat_tolerance,
         }
     }
 
@@ -235,6 +242,7 @@ impl Params {
         self.seed = c.seed;
         self.counterfactual = c.counterfactual;
         self.q_init = c.q_init;
+        self.sat_tolerance = c.sat_tolerance;
     }
 
     /// The product's reward configuration.
@@ -245,6 +253,8 @@ impl Params {
             gamma: self.gamma,
             gamma_b: self.gamma_b,
             r_acc: self.r_acc,
+            sat_gamma: self.sat_gamma,
+            sat_gamma_b: self.sat_gamma_b,
         }
     }
 
@@ -255,6 +265,8 @@ impl Params {
         self.gamma = r.gamma;
         self.gamma_b = r.gamma_b;
         self.r_acc = r.r_acc;
+        self.sat_gamma = r.sat_gamma;
+        self.sat_gamma_b = r.sat_gamma_b;
     }
 }
 

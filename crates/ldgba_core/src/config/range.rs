@@ -12,6 +12,8 @@ pub enum Range {
     Unit,
     /// A number in (0, 1).
     OpenUnit,
+    /// A number in (0, 1].
+    UnitOpenLeft,
     /// A finite number ≥ 0.
     NonNegative,
     /// A finite number ≥ 0, or `null` for "derived" (documented per parameter).
@@ -33,6 +35,7 @@ impl Range {
             Range::IntAtLeast(lo) => format!("an integer >= {lo}"),
             Range::Unit => "a number in [0, 1]".into(),
             Range::OpenUnit => "a number in (0, 1)".into(),
+            Range::UnitOpenLeft => "a number in (0, 1]".into(),
             Range::NonNegative => "a finite number >= 0".into(),
             Range::OptionalNonNegative => "a finite number >= 0 (unset: derived)".into(),
             Range::Finite => "a finite number".into(),
@@ -52,6 +55,7 @@ impl Range {
             Range::IntAtLeast(lo) => v.as_u64().is_some_and(|x| x >= lo),
             Range::Unit => num(v).is_some_and(|x| (0.0..=1.0).contains(&x)),
             Range::OpenUnit => num(v).is_some_and(|x| x > 0.0 && x < 1.0),
+            Range::UnitOpenLeft => num(v).is_some_and(|x| x > 0.0 && x <= 1.0),
             Range::NonNegative => num(v).is_some_and(|x| x >= 0.0),
             Range::OptionalNonNegative => v.is_null() || num(v).is_some_and(|x| x >= 0.0),
             Range::Finite => num(v).is_some(),

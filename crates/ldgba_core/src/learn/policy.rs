@@ -1,6 +1,6 @@
 //! Deterministic policies on the product and rollouts (paper Alg. 1).
 
-use super::trainer::argmax;
+use super::trainer::{argmax, lex_argmax};
 use crate::product::{ActionKind, Product, ProductMode};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
@@ -56,6 +56,32 @@ impl Policy {
                     0
                 } else {
                     argmax(&product, x, &q[off..off + len], standard, &mut rng)
+                }
+            })
+            .collect();
+        Policy { product, actions }
+    }
+
+    /// The lexicographic greedy policy of a satisfaction table and a second table: in each
+    /// state the best second value among the actions within `tol` of the best satisfaction
+    /// value (docs/objective.md); ties broken uniformly at random from `seed`.
+    pub fn greedy_lexicographic(
+        product: Arc<Product>,
+        q_sat: &[f64],
+        q: &[f64],
+        tol: f64,
+        seed: u64,
+    ) -> Policy {
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
+        let standard = product.mode == ProductMode::Standard;
+        let actions = (0..product.num_states())
+            .map(|x| {
+                let (off, len) = product.row(x);
+                let (a, b) = (off, off + len);
+                if len == 0 {
+                    0
+                } else {
+                    lex_argmax(&product, x, &q_sat[a..b], &q[a..b], tol, standard, &mut rng).0
                 }
             })
             .collect();

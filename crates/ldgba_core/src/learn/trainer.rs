@@ -11,7 +11,9 @@ use std::sync::Arc;
 
 mod checkpoint;
 mod counterfactual;
+mod lexicographic;
 pub use checkpoint::{CheckpointError, CHECKPOINT_FORMAT, CHECKPOINT_VERSION};
+pub(crate) use lexicographic::lex_argmax;
 
 /// Hyper-parameters of a training run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -38,6 +40,14 @@ pub struct TrainConfig {
     /// Initial value of every Q entry (optimistic when above the values reachable).
     #[serde(default)]
     pub q_init: f64,
+    /// Lexicographic reward: slack within which an action's satisfaction value counts as
+    /// the best (the learned values are estimates).
+    #[serde(default = "default_sat_tolerance")]
+    pub sat_tolerance: f64,
+}
+
+fn default_sat_tolerance() -> f64 {
+    crate::config::Params::default().sat_tolerance
 }
 
 impl Default for TrainConfig {
@@ -59,6 +69,7 @@ impl TrainConfig {
             seed,
             counterfactual: false,
             q_init: 0.0,
+            sat_tolerance: default_sat_tolerance(),
         }
     }
 
@@ -97,6 +108,11 @@ pub struct Trainer {
     /// entries instead of two full rows.
     vmax: Vec<f64>,
     amax: Vec<u32>,
+    /// Lexicographic reward only (else empty): the satisfaction Q-table, its row max and
+    /// that max's action; `vmax`/`amax` then hold the lexicographic best.
+    q_sat: Vec<f64>,
+    vsat: Vec<f64>,
+    asat: Vec<u32>,
     alpha: Vec<f64>,
     rng: Pcg64Mcg,
     episode: u64,
@@ -119,7 +135,7 @@ impl Trainer {
         let mut rng = Pcg64Mcg::seed_from_u64(cfg.seed);
         let standard = product.mode == ProductMode::Standard;
         let q = vec![cfg.q_init; n];
-        let amax = (0..product.num_states())
+        let amax: Vec<u32> = (0..product.num_states())
             .map(|x| {
                 let (off, len) = product.row(x);
                 if len == 0 {
@@ -130,7 +146,7 @@ impl Trainer {
             })
             .collect();
         // A state without (allowed) actions has value 0 whatever Q starts at.
-        let vmax = (0..product.num_states())
+        let vmax: Vec<f64> = (0..product.num_states())
             .map(|x| {
                 if product.row(x).1 == 0 || (standard && product.is_sink(x)) {
                     0.0
@@ -139,12 +155,24 @@ impl Trainer {
                 }
             })
             .collect();
+        let lex = product.reward.mode == crate::product::RewardMode::Lexicographic;
+        // The satisfaction table starts at 0 whatever `q_init`: with its discount 1 on
+        // non-earning moves an optimistic start would never wash out of a loop; optimism in
+        // the second table is what drives exploration (docs/objective.md).
+        let (q_sat, vsat, asat) = if lex {
+            (vec![0.0; n], vec![0.0; vmax.len()], amax.clone())
+        } else {
+            (Vec::new(), Vec::new(), Vec::new())
+        };
         Ok(Trainer {
             rng,
             q,
             visits: vec![0; n],
             vmax,
             amax,
+            q_sat,
+            vsat,
+            asat,
             alpha,
             product,
             cfg,
@@ -168,6 +196,28 @@ impl Trainer {
     /// Q-values, indexed by `product.row(x).0 + u`.
     pub fn q(&self) -> &[f64] {
         &self.q
+    }
+
+    /// The satisfaction Q-table of the lexicographic reward (empty for other rewards).
+    pub fn q_sat(&self) -> &[f64] {
+        &self.q_sat
+    }
+
+    /// The greedy policy of the learned values (lexicographic for that reward); ties
+    /// broken uniformly at random from `seed`.
+    pub fn greedy_policy(&self, seed: u64) -> super::Policy {
+        if self.q_sat.is_empty() {
+            super::Policy::greedy(self.product.clone(), &self.q, seed)
+        } else {
+            let tol = self.cfg.sat_tolerance;
+            super::Policy::greedy_lexicographic(
+                self.product.clone(),
+                &self.q_sat,
+                &self.q,
+                tol,
+                seed,
+            )
+        }
     }
 
     /// Visit counts N(x, u).
@@ -204,13 +254,21 @@ impl Trainer {
     /// the number run.
     pub fn run(&mut self, max_episodes: u64) -> u64 {
         let todo = max_episodes.min(self.cfg.episodes.saturating_sub(self.episode));
-        for _ in 0..todo {
-            self.episode_once();
+        if self.q_sat.is_empty() {
+            for _ in 0..todo {
+                self.episode_once::<false>();
+            }
+        } else {
+            for _ in 0..todo {
+                self.episode_once::<true>();
+            }
         }
         todo
     }
 
-    fn episode_once(&mut self) {
+    /// One episode; `LEX` selects the lexicographic reward's two-table update at compile
+    /// time, so the single-table loop pays nothing for it.
+    fn episode_once<const LEX: bool>(&mut self) {
         // A handle of our own, so that `p` does not borrow `self` across the updates.
         let product = Arc::clone(&self.product);
         let p = &*product;
@@ -251,10 +309,16 @@ impl Trainer {
                 len,
                 u,
                 target: mv.reward + mv.discount * next_value,
+                sat_target: if LEX {
+                    self.sat_target(p, &mv, x2)
+                } else {
+                    0.0
+                },
             };
-            self.update(p, step, standard, &mut rng);
+            self.update::<LEX, _>(p, step, standard, &mut rng);
             if self.cfg.counterfactual && !mv.terminal {
-                extra += self.counterfactual(p, (sl, q, fr), u, mv.sl, standard, &mut rng);
+                extra +=
+                    self.counterfactual::<LEX, _>(p, (sl, q, fr), u, mv.sl, standard, &mut rng);
             }
             ret += mv.reward;
             acc += mv.earned as u32;
@@ -286,26 +350,35 @@ struct Update {
     len: u32,
     u: u32,
     target: f64,
+    /// Target of the satisfaction table (lexicographic reward only).
+    sat_target: f64,
 }
 
 impl Trainer {
     /// Apply one update with the visit-count learning rate and keep the cached row max.
     #[inline]
-    fn update<R: Rng>(&mut self, p: &Product, up: Update, standard: bool, rng: &mut R) {
+    fn update<const LEX: bool, R: Rng>(
+        &mut self,
+        p: &Product,
+        up: Update,
+        standard: bool,
+        rng: &mut R,
+    ) {
+        if LEX {
+            return self.update_lex(p, up, standard, rng);
+        }
         let Update {
             x,
             off,
             len,
             u,
             target,
+            ..
         } = up;
         let i = off + u as usize;
         let n = self.visits[i].saturating_add(1);
         self.visits[i] = n;
-        let a = match self.alpha.get(n as usize) {
-            Some(&a) => a,
-            None => self.cfg.learning_rate.at(n),
-        };
+        let a = self.alpha_at(n);
         let v = self.q[i] + a * (target - self.q[i]);
         self.q[i] = v;
         let xi = x as usize;
@@ -318,6 +391,17 @@ impl Trainer {
             let b = argmax(p, x, row, standard, rng);
             self.amax[xi] = b;
             self.vmax[xi] = row[b as usize];
+        }
+    }
+}
+
+impl Trainer {
+    /// The learning rate after `n` visits (from the table while it lasts).
+    #[inline]
+    fn alpha_at(&self, n: u32) -> f64 {
+        match self.alpha.get(n as usize) {
+            Some(&a) => a,
+            None => self.cfg.learning_rate.at(n),
         }
     }
 }

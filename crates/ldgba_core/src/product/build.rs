@@ -198,6 +198,14 @@ impl Product {
         max_pairs: u64,
     ) -> Result<Product, ProductError> {
         reward.validate().map_err(ProductError::Reward)?;
+        if mode == ProductMode::Rabin && reward.mode == super::RewardMode::Lexicographic {
+            // Its satisfaction value reads generalized Büchi marks; Rabin pairs are not that.
+            return Err(ProductError::Reward(
+                "reward 'lexicographic' needs an LDGBA product; with mode 'rabin' (the DRA \
+                 baseline) set reward = 'multi-discount' or 'paper'"
+                    .into(),
+            ));
+        }
         // Canonical successor and label order, so that a product rebuilt from a saved MDP
         // samples exactly like the original.
         let mdp = &mdp
@@ -295,7 +303,7 @@ impl Product {
         if matches!(self.acceptance, ProductAcceptance::Rabin { .. }) {
             most += r.rabin_penalty();
         }
-        let (hi, lo) = if r.mode == super::RewardMode::MultiDiscount {
+        let (hi, lo) = if r.mode != super::RewardMode::Paper {
             (r.gamma.max(r.gamma_b), r.gamma.min(r.gamma_b))
         } else {
             (r.gamma, r.gamma)

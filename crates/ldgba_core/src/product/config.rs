@@ -28,7 +28,7 @@ impl ProductMode {
 
 impl RewardMode {
     /// Every reward's name, in the order of the docs.
-    pub const NAMES: &'static [&'static str] = &["multi-discount", "paper"];
+    pub const NAMES: &'static [&'static str] = &["lexicographic", "multi-discount", "paper"];
 }
 
 /// The name a serde unit variant is written as (the one spelling of a mode's name).
@@ -47,9 +47,14 @@ pub(crate) fn variant_name<T: serde::Serialize>(v: &T) -> &'static str {
 /// How rewards and discounts are assigned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum RewardMode {
+    /// Maximum probability of satisfaction first, least violation second
+    /// (docs/objective.md): a satisfaction value on the real moves (a violation ends it)
+    /// decides, and the multi-discount reward chooses among the actions it leaves.
+    #[default]
+    #[serde(rename = "lexicographic")]
+    Lexicographic,
     /// Earning moves get `1 - γ_B` and discount `γ_B`, others 0 and `γ`; violations cost
     /// `β (1 - γ_B) w`.
-    #[default]
     #[serde(rename = "multi-discount")]
     MultiDiscount,
     /// The paper's eq. (8)/(10): `r_acc [earns] - β w`, discount `γ` everywhere.
@@ -70,6 +75,10 @@ pub struct RewardConfig {
     pub gamma_b: f64,
     /// Accepting reward in `Paper` mode.
     pub r_acc: f64,
+    /// Discount of non-earning real moves in the satisfaction value (`Lexicographic`).
+    pub sat_gamma: f64,
+    /// Discount of earning real moves in the satisfaction value (`Lexicographic`).
+    pub sat_gamma_b: f64,
 }
 
 impl Default for RewardConfig {
@@ -97,7 +106,7 @@ impl RewardConfig {
                 let r = if earns { self.r_acc } else { 0.0 };
                 (r - self.beta * w, self.gamma)
             }
-            RewardMode::MultiDiscount => {
+            RewardMode::MultiDiscount | RewardMode::Lexicographic => {
                 let scale = 1.0 - self.gamma_b;
                 let (r, g) = if earns {
                     (scale, self.gamma_b)
@@ -115,7 +124,24 @@ impl RewardConfig {
     pub fn rabin_penalty(&self) -> f64 {
         match self.mode {
             RewardMode::Paper => self.r_acc,
-            RewardMode::MultiDiscount => 1.0 - self.gamma_b,
+            RewardMode::MultiDiscount | RewardMode::Lexicographic => 1.0 - self.gamma_b,
+        }
+    }
+
+    /// Reward and discount of a move in the satisfaction value of `Lexicographic` mode:
+    /// the multi-discount reward of Bozkurt et al. (ICRA 2020) on the real moves, paid per
+    /// completed frontier round, whose optimum tends to max Pr(φ) as the discounts tend to 1;
+    /// a violating or terminal move ends satisfaction (value 0 after it), since the real run
+    /// it stands for is rejected. Paying rounds, not single sets, keeps the value of runs that
+    /// can never complete a round at 0 (docs/objective.md).
+    #[inline]
+    pub fn satisfaction(&self, round: bool, w: u32, terminal: bool) -> (f64, f64) {
+        if w > 0 || terminal {
+            (0.0, 0.0)
+        } else if round {
+            (1.0 - self.sat_gamma_b, self.sat_gamma_b)
+        } else {
+            (0.0, self.sat_gamma)
         }
     }
 

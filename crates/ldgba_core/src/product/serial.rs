@@ -34,7 +34,8 @@ impl Product {
         let mut v = json!({
             "mode": mode_name(self.mode),
             "reward": {"mode": reward_name(r.mode), "beta": r.beta, "gamma": r.gamma,
-                       "gamma_b": r.gamma_b, "r_acc": r.r_acc},
+                       "gamma_b": r.gamma_b, "r_acc": r.r_acc,
+                       "sat_gamma": r.sat_gamma, "sat_gamma_b": r.sat_gamma_b},
             "mdp": serde_json::from_str::<Value>(&self.mdp.to_json()).unwrap_or(Value::Null),
             "automaton": automaton_to_json(&self.automaton),
         });
@@ -60,6 +61,7 @@ impl Product {
             .ok_or("missing or unknown product mode")?;
         let r = &v["reward"];
         let num = |k: &str| r[k].as_f64().ok_or(format!("missing reward parameter {k}"));
+        let d = RewardConfig::default();
         let reward = RewardConfig {
             mode: r["mode"]
                 .as_str()
@@ -69,6 +71,9 @@ impl Product {
             gamma: num("gamma")?,
             gamma_b: num("gamma_b")?,
             r_acc: num("r_acc")?,
+            // Files from before the lexicographic reward have no satisfaction discounts.
+            sat_gamma: r["sat_gamma"].as_f64().unwrap_or(d.sat_gamma),
+            sat_gamma_b: r["sat_gamma_b"].as_f64().unwrap_or(d.sat_gamma_b),
         };
         let mdp = Mdp::from_json(&v["mdp"].to_string()).map_err(|e| format!("MDP: {e}"))?;
         let aut = automaton_from_json(&v["automaton"]).map_err(|e| format!("automaton: {e}"))?;

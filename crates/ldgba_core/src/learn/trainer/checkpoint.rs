@@ -105,6 +105,10 @@ impl Trainer {
         body.extend(s.accepting.iter().flat_map(|v| v.to_le_bytes()));
         body.extend(s.violation.iter().flat_map(|v| v.to_le_bytes()));
         body.extend(s.rounds.iter().flat_map(|v| v.to_le_bytes()));
+        // The lexicographic reward's tables last; the product's reward says they are there.
+        body.extend(self.q_sat.iter().flat_map(|v| v.to_le_bytes()));
+        body.extend(self.vsat.iter().flat_map(|v| v.to_le_bytes()));
+        body.extend(self.asat.iter().flat_map(|v| v.to_le_bytes()));
         let mut out = header.to_string().into_bytes();
         out.push(b'\n');
         let hash = fnv1a(&body);
@@ -166,6 +170,16 @@ impl Trainer {
             violation: r.f64s(recorded).map_err(fail)?,
             rounds: r.u32s(recorded).map_err(fail)?,
         };
+        let lex = product.reward.mode == crate::product::RewardMode::Lexicographic;
+        let (q_sat, vsat, asat) = if lex {
+            (
+                r.f64s(pairs).map_err(fail)?,
+                r.f64s(states).map_err(fail)?,
+                r.u32s(states).map_err(fail)?,
+            )
+        } else {
+            (Vec::new(), Vec::new(), Vec::new())
+        };
         if !r.bytes.is_empty() {
             return Err(fail("trailing bytes after the arrays".into()));
         }
@@ -182,6 +196,9 @@ impl Trainer {
             visits,
             vmax,
             amax,
+            q_sat,
+            vsat,
+            asat,
             alpha,
             rng,
             episode: v["episode"]

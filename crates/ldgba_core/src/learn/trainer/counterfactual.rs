@@ -12,7 +12,7 @@ use rand::Rng;
 impl Trainer {
     /// Update every (q', T', edge) other than the real one with MDP action `u / nm(q)` from
     /// `sl` to the sampled `sl2`; returns the number of updates.
-    pub(super) fn counterfactual<R: Rng>(
+    pub(super) fn counterfactual<const LEX: bool, R: Rng>(
         &mut self,
         p: &Product,
         (sl, q, fr): (u32, u32, u64),
@@ -44,14 +44,20 @@ impl Trainer {
                     }
                     let (x2, _, _) = p.locate(sl2, mv.q, mv.frontier);
                     let target = mv.reward + mv.discount * self.vmax[x2 as usize];
+                    let sat_target = if LEX {
+                        self.sat_target(p, &mv, x2)
+                    } else {
+                        0.0
+                    };
                     let up = Update {
                         x,
                         off,
                         len,
                         u: u2,
                         target,
+                        sat_target,
                     };
-                    self.update(p, up, standard, rng);
+                    self.update::<LEX, _>(p, up, standard, rng);
                     count += 1;
                 }
             }
