@@ -1,5 +1,5 @@
 """The ``ldgba-rl`` command line: ``translate``, ``train``, ``demo``, ``check``, ``evaluate``,
-``convert``, ``reproduce`` and ``bench``.
+``convert``, ``reproduce``, ``bench`` and ``benchmark``.
 
 Every failure the user can cause (bad option, unreadable or malformed file, malformed formula,
 state cap, bad hyper-parameter, occupied run folder) ends with exit code 2 and one line
@@ -20,6 +20,7 @@ from typing import NoReturn, TextIO
 from ldgba_rl import Automaton, LdgbaError, __version__
 from ldgba_rl import analysis_cli, bench_cli, learn_cli, model_cli, reproduce_cli
 from ldgba_rl import run as run_mod
+from ldgba_rl.benchmark import command as benchmark_command
 
 PROG = "ldgba-rl"
 EXIT_USAGE = 2
@@ -136,6 +137,7 @@ def build_parser() -> argparse.ArgumentParser:
     model_cli.add_convert(sub)
     reproduce_cli.add_reproduce(sub)
     bench_cli.add_bench(sub, _positive_int)
+    benchmark_command.add_benchmark(sub, _positive_int)
     for p in sub.choices.values():
         # Also after the subcommand; SUPPRESS keeps a count given before it.
         _add_verbosity(p, argparse.SUPPRESS)
