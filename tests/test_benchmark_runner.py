@@ -51,7 +51,7 @@ def test_plain_folder_pairs(tmp_path: Path) -> None:
 
 def test_run_writes_json_and_markdown(tmp_path: Path) -> None:
     out = tmp_path / "out"
-    doc = run_benchmark(_folder(tmp_path), out, steps=STEPS, progress=False)
+    doc = run_benchmark(_folder(tmp_path), out, steps=STEPS, progress=False, workers=0)
     by_id = {r["pair"]: r for r in doc["results"]}
     assert list(by_id) == ["choice#1", "choice#2", "choice#3", "sub/trap#1"]
     reach = by_id["choice#1"]
@@ -82,36 +82,36 @@ def test_run_writes_json_and_markdown(tmp_path: Path) -> None:
 
 def test_resume_skips_finished_runs(tmp_path: Path) -> None:
     folder, out = _folder(tmp_path), tmp_path / "out"
-    run_benchmark(folder, out, steps=STEPS, filter="choice#1", progress=False)
+    run_benchmark(folder, out, steps=STEPS, filter="choice#1", progress=False, workers=0)
     assert len(_lines(out)) == 1
-    run_benchmark(folder, out, steps=STEPS, progress=False)
+    run_benchmark(folder, out, steps=STEPS, progress=False, workers=0)
     assert [r["pair"] for r in _lines(out)] == ["choice#1", "choice#2", "choice#3", "sub/trap#1"]
     first = _lines(out)
-    run_benchmark(folder, out, steps=STEPS, progress=False)
+    run_benchmark(folder, out, steps=STEPS, progress=False, workers=0)
     assert _lines(out) == first  # nothing ran again, errors included
-    doc = run_benchmark(folder, out, steps=STEPS, seeds=2, progress=False)
+    doc = run_benchmark(folder, out, steps=STEPS, seeds=2, progress=False, workers=0)
     assert len(_lines(out)) == 8 and doc["summary"]["runs"] == 8
     assert sorted(doc["summary"]["learned"]["per_seed"]) == ["0", "1"]
-    run_benchmark(folder, out, steps=STEPS, seeds=2, retry_errors=True, progress=False)
+    run_benchmark(folder, out, steps=STEPS, seeds=2, retry_errors=True, progress=False, workers=0)
     assert [r["pair"] for r in _lines(out)[8:]] == ["choice#3", "choice#3"]
     with pytest.raises(BenchmarkError, match="other budget"):
-        run_benchmark(folder, out, steps=2 * STEPS, progress=False)
-    run_benchmark(folder, out, episodes=10, filter="trap", force=True, progress=False)
+        run_benchmark(folder, out, steps=2 * STEPS, progress=False, workers=0)
+    run_benchmark(folder, out, episodes=10, filter="trap", force=True, progress=False, workers=0)
     assert [(r["pair"], r["budget"]) for r in _lines(out)] == [("sub/trap#1", {"episodes": 10})]
 
 
 def test_torn_last_line_is_dropped(tmp_path: Path) -> None:
     folder, out = _folder(tmp_path), tmp_path / "out"
-    run_benchmark(folder, out, steps=STEPS, filter="trap", progress=False)
+    run_benchmark(folder, out, steps=STEPS, filter="trap", progress=False, workers=0)
     with open(out / "results.jsonl", "a") as f:
         f.write('{"pair": "choice#1", "se')  # a kill during the write
-    doc = run_benchmark(folder, out, steps=STEPS, filter="choice#1", progress=False)
+    doc = run_benchmark(folder, out, steps=STEPS, filter="choice#1", progress=False, workers=0)
     assert [r["pair"] for r in doc["results"]] == ["choice#1", "sub/trap#1"]
 
 
 def test_max_states_skips_with_a_note(tmp_path: Path) -> None:
     doc = run_benchmark(_folder(tmp_path), tmp_path / "out", steps=STEPS, max_states=2,
-                        filter="choice#1|trap", progress=False)
+                        filter="choice#1|trap", progress=False, workers=0)
     by_id = {r["pair"]: r for r in doc["results"]}
     assert by_id["choice#1"]["status"] == "skipped"
     assert by_id["choice#1"]["note"] == "3 model states > max_states 2"
@@ -130,7 +130,7 @@ def test_manifest_folder_with_storm_value_and_scenario(tmp_path: Path) -> None:
         "formula = 'GF b1 & GF b2 & GF b3 & G !obs'\n")
     pairs = read_folder(folder)
     assert [p.id for p in pairs] == ["choice#1", "case1"] and pairs[0].storm_pmax == 1.0
-    doc = run_benchmark(folder, tmp_path / "out", steps=2000, progress=False)
+    doc = run_benchmark(folder, tmp_path / "out", steps=2000, progress=False, workers=0)
     choice, case1 = doc["results"]
     assert choice["storm_pmax"] == 1.0 and choice["status"] == "ok"
     assert case1["kind"] == "scenario" and case1["status"] == "ok"
@@ -172,3 +172,22 @@ def test_cli_benchmark_two_workers(cli: RunCli, tmp_path: Path) -> None:
     assert "other budget" in proc.stderr and len(proc.stderr.splitlines()) == 1
     proc = cli("benchmark", str(folder), "--filter", "(")
     assert proc.returncode == 2 and "not a regular expression" in proc.stderr
+
+
+def test_a_dead_worker_is_recorded_as_an_error(tmp_path: Path) -> None:
+    from benchmark_helpers import die_on_pair_named_die
+
+    from ldgba_rl.benchmark import Budget, Pair, Task
+    from ldgba_rl.benchmark.runner import execute
+
+    model = tmp_path / "choice.json"
+    model.write_text(json.dumps(CHOICE))
+    pairs = [Pair(id=name, formula="F a", model="choice", model_file=str(model))
+             for name in ("ok1", "die", "ok2")]
+    tasks = [Task(p, 0, Budget(steps=STEPS)) for p in pairs]
+    records: list[dict[str, Any]] = []
+    execute(tasks, 2, records.append, run=die_on_pair_named_die)
+    by_id = {r["pair"]: r for r in records}
+    assert sorted(by_id) == ["die", "ok1", "ok2"] and len(records) == 3
+    assert by_id["die"]["status"] == "error" and "worker process died" in by_id["die"]["error"]
+    assert by_id["ok1"]["status"] == by_id["ok2"]["status"] == "ok"

@@ -129,14 +129,18 @@ def _terminate(executor: ProcessPoolExecutor) -> None:
     executor.shutdown(wait=False, cancel_futures=True)
 
 
-def _in_pool(tasks: Sequence[Task], workers: int, record: Callable[[dict[str, Any]], None]
-             ) -> list[Task]:
+Run = Callable[[Task], dict[str, Any]]
+"""What a worker does with a task (:func:`run_task`; a module-level function, for pickling)."""
+
+
+def _in_pool(tasks: Sequence[Task], workers: int, record: Callable[[dict[str, Any]], None],
+             run: Run) -> list[Task]:
     """Run `tasks` on `workers` processes; returns those lost to a dead worker process."""
     executor = ProcessPoolExecutor(workers, mp_context=_context(), initializer=_ignore_sigint)
     lost: list[Task] = []
     try:
         futures: dict[Future[dict[str, Any]], Task] = {
-            executor.submit(run_task, t): t for t in tasks}
+            executor.submit(run, t): t for t in tasks}
         for future in as_completed(futures):
             try:
                 record(future.result())
@@ -149,17 +153,21 @@ def _in_pool(tasks: Sequence[Task], workers: int, record: Callable[[dict[str, An
     return lost
 
 
-def _execute(tasks: Sequence[Task], workers: int, record: Callable[[dict[str, Any]], None]
-             ) -> None:
-    if workers <= 1:
+def execute(tasks: Sequence[Task], workers: int, record: Callable[[dict[str, Any]], None],
+            run: Run = run_task) -> None:
+    """`run` every task, on `workers` processes (0: here), handing each record to `record`
+    as it comes; a task whose process dies is recorded as an error."""
+    if workers == 0 or not tasks:
         for task in tasks:
-            record(run_task(task))
+            record(run(task))
         return
-    lost = _in_pool(tasks, min(workers, len(tasks)), record)
+    # Even one worker is a process of its own: the Rust calls do not check for Ctrl-C (an
+    # exact evaluation can take minutes), the main process does at once.
+    lost = _in_pool(tasks, min(workers, len(tasks)), record, run)
     # A dead worker breaks the whole pool: run what it took down alone, one process each, so
     # that only the run that kills its process is recorded as an error.
     for task in lost:
-        if _in_pool([task], 1, record):
+        if _in_pool([task], 1, record, run):
             record({"pair": task.pair.id, "seed": task.seed, "model": task.pair.model,
                     "formula": task.pair.formula, "budget": task.budget.to_dict(),
                     "status": "error", "storm_pmax": task.pair.storm_pmax,
@@ -197,7 +205,8 @@ def run_benchmark(
     """Train and evaluate every (model, formula) pair of `folder` with the library's defaults.
 
     Each pair runs once per seed (`seeds`: a count, seeds 0…n−1, or a list), for `steps`
-    steps (episodes = ⌈steps / horizon⌉; default 10⁶) or `episodes`, on `workers` processes.
+    steps (episodes = ⌈steps / horizon⌉; default 10⁶) or `episodes`, on `workers` processes
+    (0: in this process, where Ctrl-C waits for the running Rust call).
     `filter` (a regular expression, ``re.search``) selects pair ids; pairs whose model or
     product has more than `max_states` states are skipped with a note; the greedy policy is
     evaluated exactly at `checkpoints` log-spaced points of each run. Results go to `out`
@@ -208,8 +217,8 @@ def run_benchmark(
     if steps is None and episodes is None:
         steps = DEFAULT_STEPS
     budget = Budget(steps=steps, episodes=episodes)
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
+        raise ValueError(f"workers must be a non-negative integer, got {workers!r}")
     for name, value in (("max_states", max_states), ("checkpoints", checkpoints)):
         if value is not None and (isinstance(value, bool) or not isinstance(value, int)
                                   or value < 1):
@@ -239,7 +248,7 @@ def run_benchmark(
             log.info("%s", tables.one_line(rec))
 
         try:
-            _execute(tasks, workers, record)
+            execute(tasks, workers, record)
         except KeyboardInterrupt:
             tables.write(target, load_records(target), settings, order)
             keys = {(p.id, s) for p in pairs for s in seed_list}

@@ -1,0 +1,16 @@
+"""Worker functions for tests/test_benchmark_runner.py: module-level, so that a worker
+process started by forkserver or spawn can import them."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from ldgba_rl.benchmark import Task, run_task
+
+
+def die_on_pair_named_die(task: Task) -> dict[str, Any]:
+    """Kill the worker process for the pair ``die``; run the others."""
+    if task.pair.id == "die":
+        os._exit(3)
+    return run_task(task)
