@@ -76,7 +76,8 @@ def test_run_writes_json_and_markdown(tmp_path: Path) -> None:
     assert json.loads((out / "results.json").read_text()) == doc
     md = (out / "results.md").read_text()
     assert "| pair | seed | formula |" in md and "error: ParseError" in md
-    assert sum(line.startswith("| choice#") or line.startswith("| sub/") for line in md.splitlines()) == 4
+    rows = [line for line in md.splitlines() if line.startswith(("| choice#", "| sub/"))]
+    assert len(rows) == 4
     assert "`F a`" in md
 
 
@@ -125,7 +126,8 @@ def test_manifest_folder_with_storm_value_and_scenario(tmp_path: Path) -> None:
     (folder / "models" / "choice.json").write_text(json.dumps(CHOICE))
     (folder / "manifest.toml").write_text(
         '[[model]]\nid = "choice"\nfile = "models/choice.json"\n\n'
-        '[[pair]]\nid = "choice#1"\nkind = "prism"\nmodel = "choice"\nformula = "F a"\npmax = 1.0\n\n'
+        '[[pair]]\nid = "choice#1"\nkind = "prism"\nmodel = "choice"\nformula = "F a"\n'
+        'pmax = 1.0\n\n'
         '[[pair]]\nid = "case1"\nkind = "scenario"\nscenario = "examples/case1.toml"\n'
         "formula = 'GF b1 & GF b2 & GF b3 & G !obs'\n")
     pairs = read_folder(folder)

@@ -139,8 +139,8 @@ class _Criterion:
         if not fig["converged"]:
             return False
         if self.feasible:
-            return fig["p_exact"] >= self.max_p - TOLERANCE
-        return fig["violation_rate"] <= self.optimum_violation + TOLERANCE
+            return bool(fig["p_exact"] >= self.max_p - TOLERANCE)
+        return bool(fig["violation_rate"] <= self.optimum_violation + TOLERANCE)
 
 
 def _steps_to_target(curve: list[dict[str, Any]]) -> int | None:

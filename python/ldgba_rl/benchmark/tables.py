@@ -123,9 +123,10 @@ def markdown(records: list[dict[str, Any]], settings: Mapping[str, Any],
         f"- runs: {summ['runs']} over {summ['pairs']} pairs ({summ['ok']} evaluated, "
         f"{summ['errors']} errors, {summ['skipped']} skipped)",
         f"- faithful (the default objective's exact optimum has p_exact within "
-        f"{FAITHFUL_TOLERANCE:g} of max Pr(φ)): {_pct(faithful['faithful'], faithful['feasible_pairs'])}"
-        f" pairs with max Pr(φ) > 0; {faithful['infeasible_pairs']} pairs with max Pr(φ) = 0 "
-        "not decided (no exact least-violation optimum to compare with)",
+        f"{FAITHFUL_TOLERANCE:g} of max Pr(φ)): "
+        f"{_pct(faithful['faithful'], faithful['feasible_pairs'])} pairs with max Pr(φ) > 0; "
+        f"{faithful['infeasible_pairs']} pairs with max Pr(φ) = 0 not decided "
+        "(no exact least-violation optimum to compare with)",
     ]
     if faithful["unfaithful"]:
         lines.append(f"- unfaithful: {', '.join(faithful['unfaithful'])}")
