@@ -49,6 +49,23 @@ def test_plain_folder_pairs(tmp_path: Path) -> None:
     assert ids == ["choice#1", "choice#2", "choice#3", "sub/trap#1"]
 
 
+def test_plain_folder_hoa_task_and_two_formats_of_one_model(tmp_path: Path) -> None:
+    from ldgba_rl import MDP, Automaton
+    from ldgba_rl.models import save_model
+
+    folder = _folder(tmp_path)
+    (folder / "choice.hoa").write_text(Automaton.from_ltl("F a").to_hoa())
+    (folder / "sub" / "trap.drn").write_text(save_model(MDP.from_json(json.dumps(TRAP)), "drn")[0])
+    pairs = read_folder(folder)
+    assert [p.id for p in pairs] == ["choice#1", "choice#2", "choice#3", "choice#hoa",
+                                     "sub/trap.drn#1", "sub/trap.json#1"]
+    doc = run_benchmark(folder, tmp_path / "out", steps=STEPS, filter="hoa|drn",
+                        progress=False, workers=0)
+    hoa, drn = doc["results"]
+    assert hoa["formula"] == "choice.hoa" and hoa["max_p_phi"] == pytest.approx(1.0)
+    assert drn["status"] == "ok" and drn["feasible"] is False
+
+
 def test_run_writes_json_and_markdown(tmp_path: Path) -> None:
     out = tmp_path / "out"
     doc = run_benchmark(_folder(tmp_path), out, steps=STEPS, progress=False, workers=0)
