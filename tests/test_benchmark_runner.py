@@ -191,6 +191,18 @@ def test_cli_benchmark_two_workers(cli: RunCli, tmp_path: Path) -> None:
     assert "other budget" in proc.stderr and len(proc.stderr.splitlines()) == 1
     proc = cli("benchmark", str(folder), "--filter", "(")
     assert proc.returncode == 2 and "not a regular expression" in proc.stderr
+    proc = cli("benchmark", str(folder), "--filter", "nothing")
+    assert proc.returncode == 2 and "matches --filter 'nothing' (the folder has 4" in proc.stderr
+
+
+def test_other_defaults_refuse_the_folder(tmp_path: Path) -> None:
+    folder, out = _folder(tmp_path), tmp_path / "out"
+    run_benchmark(folder, out, steps=STEPS, filter="trap", progress=False, workers=0)
+    settings = json.loads((out / "settings.json").read_text())
+    settings["defaults"]["beta"] = 7.0
+    (out / "settings.json").write_text(json.dumps(settings))
+    with pytest.raises(BenchmarkError, match="other library defaults .*: beta differ"):
+        run_benchmark(folder, out, steps=STEPS, filter="trap", progress=False, workers=0)
 
 
 def test_a_dead_worker_is_recorded_as_an_error(tmp_path: Path) -> None:

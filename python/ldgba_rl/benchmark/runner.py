@@ -63,14 +63,16 @@ def _prepare(out: Path, settings: dict[str, Any], force: bool) -> None:
             old = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, ValueError) as e:
             raise BenchmarkError(f"{path}: cannot read: {e}") from None
-        for key in ("budget", "defaults"):
-            if old.get(key) != settings[key]:
-                raise BenchmarkError(
-                    f"{out}: its runs were made with other {key} ({old.get(key)} instead of "
-                    f"{settings[key]}); use another output folder, or --force to start over"
-                    if key == "budget" else
-                    f"{out}: its runs were made with other library defaults (ldgba-rl "
-                    f"{old.get('version')}); use another output folder, or --force to start over")
+        advice = "use another output folder, or --force to start over"
+        if old.get("budget") != settings["budget"]:
+            raise BenchmarkError(f"{out}: its runs were made with other budget "
+                                 f"({old.get('budget')} instead of {settings['budget']}); {advice}")
+        before, now = old.get("defaults") or {}, settings["defaults"]
+        changed = sorted(k for k in set(before) | set(now) if before.get(k) != now.get(k))
+        if changed:
+            raise BenchmarkError(f"{out}: its runs were made with other library defaults "
+                                 f"(ldgba-rl {old.get('version')}: {', '.join(changed)} "
+                                 f"differ); {advice}")
         return
     if out.exists() and not out.is_dir():
         raise BenchmarkError(f"{out} exists and is not a folder")
@@ -225,7 +227,11 @@ def run_benchmark(
             raise ValueError(f"{name} must be a positive integer, got {value!r}")
     seed_list = _seed_list(seeds)
     root = Path(folder)
-    pairs = select(read_folder(root), filter)
+    every = read_folder(root)
+    pairs = select(every, filter)
+    if not pairs:
+        raise BenchmarkError(f"no pair id of {root} matches --filter {filter!r} "
+                             f"(the folder has {len(every)} pairs)")
     target = Path(out) if out is not None else Path("runs") / f"benchmark-{root.resolve().name}"
     settings = _settings(budget)
     _prepare(target, settings, force)
