@@ -144,14 +144,14 @@ def test_manifest_folder_with_storm_value_and_scenario(tmp_path: Path) -> None:
     (folder / "manifest.toml").write_text(
         '[[model]]\nid = "choice"\nfile = "models/choice.json"\n\n'
         '[[pair]]\nid = "choice#1"\nkind = "prism"\nmodel = "choice"\nformula = "F a"\n'
-        'pmax = 1.0\n\n'
+        'pmax = 1.0\nours = true\n\n'
         '[[pair]]\nid = "case1"\nkind = "scenario"\nscenario = "examples/case1.toml"\n'
         "formula = 'GF b1 & GF b2 & GF b3 & G !obs'\n")
     pairs = read_folder(folder)
     assert [p.id for p in pairs] == ["choice#1", "case1"] and pairs[0].storm_pmax == 1.0
     doc = run_benchmark(folder, tmp_path / "out", steps=2000, progress=False, workers=0)
     choice, case1 = doc["results"]
-    assert choice["storm_pmax"] == 1.0 and choice["status"] == "ok"
+    assert choice["storm_pmax"] == 1.0 and choice["status"] == "ok" and choice["ours"] is True
     assert case1["kind"] == "scenario" and case1["status"] == "ok"
     assert case1["max_p_phi"] == pytest.approx(1.0) and case1["product_states"] > 100
     assert case1["product"]["reward"] == choice["product"]["reward"]  # the defaults, not [train]

@@ -116,7 +116,7 @@ def _manifest_pair(entry: dict[str, Any], number: int, by_id: dict[str, dict[str
     for key in ("id", "formula"):
         if key not in entry:
             raise BenchmarkError(f"{where}: missing key '{key}'")
-    extra = {k: entry[k] for k in ("ours", "property_source", "note") if k in entry}
+    extra = {k: entry[k] for k in ("ours", "property_source") if k in entry}
     pmax = entry.get("pmax")
     if pmax is not None and not isinstance(pmax, (int, float)):
         raise BenchmarkError(f"{where}: pmax must be a number, got {pmax!r}")

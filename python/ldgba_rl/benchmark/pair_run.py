@@ -237,7 +237,7 @@ def run_task(task: Task) -> dict[str, Any]:
         # A .hoa task by its file name: records carry no machine-specific paths.
         "formula": Path(pair.formula).name if is_hoa_path(pair.formula) else pair.formula,
         "kind": "scenario" if pair.scenario_file else "model", "storm_pmax": pair.storm_pmax,
-        "budget": task.budget.to_dict(),
+        "budget": task.budget.to_dict(), **pair.extra,
     }
     times = {"build": 0.0, "exact": 0.0, "train": 0.0, "evaluate": 0.0}
     start = time.perf_counter()
