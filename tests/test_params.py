@@ -116,7 +116,7 @@ def _products() -> dict[str, L.RelaxedProduct]:
         "relaxed": L.RelaxedProduct(mdp, aut, beta=2.5, gamma=0.99),
         "standard": L.RelaxedProduct(mdp, aut, mode="standard"),
         "plain": L.RelaxedProduct(mdp, aut, mode="plain", reward="paper"),
-        "rabin": L.RelaxedProduct(mdp, aut.to_dra(), mode="rabin"),
+        "rabin": L.RelaxedProduct(mdp, aut.to_dra(), mode="rabin", reward="multi-discount"),
         "hard": L.RelaxedProduct(mdp, soft=L.Automaton.from_ltl("GF b1 & GF b2"),
                                  hard="G !obs", hard_penalty=7.0),
         "max_pairs": L.RelaxedProduct(mdp, aut, max_pairs=10**6),

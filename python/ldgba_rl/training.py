@@ -102,6 +102,8 @@ class TrainResult:
     """The product learned on."""
     updates: int = 0
     """Q-updates made: the steps, plus the counterfactual ones when enabled."""
+    q_sat: np.ndarray | None = field(default=None, repr=False)
+    """The satisfaction Q-table of the lexicographic reward (``None`` for the others)."""
 
     @property
     def steps_per_second(self) -> float:
@@ -128,6 +130,8 @@ def product_config(product: RelaxedProduct) -> dict[str, Any]:
         "gamma": product.gamma,
         "gamma_b": product.gamma_b,
         "r_acc": product.r_acc,
+        "sat_gamma": product.params["sat_gamma"],
+        "sat_gamma_b": product.params["sat_gamma_b"],
     }
 
 
@@ -146,6 +150,7 @@ def _result(
         interrupted=interrupted,
         product=product,
         updates=trainer.updates_done,
+        q_sat=trainer.q_sat if len(trainer.q_sat) else None,
     )
 
 

@@ -129,9 +129,9 @@ params! {
     Product gamma_b: f64 = 0.9, Range::OpenUnit;
     /// Accepting reward (paper's reward).
     Product r_acc: f64 = 10.0, Range::Finite;
-    /// Discount of non-earning real moves in the satisfaction value (lexicographic reward).
+    /// Discount of the real moves that complete no frontier round, in the satisfaction value.
     Product sat_gamma: f64 = 1.0, Range::UnitOpenLeft;
-    /// Discount of earning real moves in the satisfaction value (lexicographic reward).
+    /// Discount of the real moves that complete a frontier round, in the satisfaction value.
     Product sat_gamma_b: f64 = 0.99, Range::OpenUnit;
     /// Penalty of a hard-task violation; unset: large enough that no violation pays.
     Product hard_penalty: Option<f64> = None, Range::OptionalNonNegative;

@@ -75,9 +75,9 @@ pub struct RewardConfig {
     pub gamma_b: f64,
     /// Accepting reward in `Paper` mode.
     pub r_acc: f64,
-    /// Discount of non-earning real moves in the satisfaction value (`Lexicographic`).
+    /// Discount of real moves completing no frontier round, in the satisfaction value.
     pub sat_gamma: f64,
-    /// Discount of earning real moves in the satisfaction value (`Lexicographic`).
+    /// Discount of real moves completing a frontier round, in the satisfaction value.
     pub sat_gamma_b: f64,
 }
 
