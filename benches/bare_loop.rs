@@ -139,7 +139,11 @@ fn product(n: usize) -> Arc<Product> {
         &mdp,
         &aut,
         ProductMode::Relaxed,
-        RewardConfig::default(),
+        // The one-table reward the bare loop mirrors.
+        RewardConfig {
+            mode: ldgba_core::product::RewardMode::MultiDiscount,
+            ..RewardConfig::default()
+        },
         DEFAULT_MAX_PAIRS,
     );
     Arc::new(p.expect("product"))
