@@ -48,7 +48,9 @@ def test_grid_trajectory_and_curves(tmp_path: Path) -> None:
     labels = fig.axes[0].get_legend_handles_labels()[1] + [
         t.get_text() for t in fig.axes[0].get_legend().get_texts()
     ]
-    assert {"start", "violating step (cost > 0)", "b1", "obs"} <= set(labels)
+    assert {"start", "b1", "obs"} <= set(labels)
+    bad = int((roll["cost"][:200] > 0).sum())
+    assert f"violating step (cost > 0): {bad} of 200" in labels
     fig = plot.plot_learning_curves(r.stats, tmp_path / "c.png", window=10)
     assert is_png(tmp_path / "c.png") and len(fig.axes) == 4
     assert plot.plot_learning_curves(r.stats).axes  # no path: the figure only
@@ -102,8 +104,11 @@ def test_a_large_generic_model_plots_the_visited_states(tmp_path: Path) -> None:
     roll = r.policy.rollout(1000, 0)
     plot.plot_trajectory(r.policy, roll, tmp_path / "v.png")
     assert is_png(tmp_path / "v.png")
-    plot.plot_visits(mdp, tmp_path / "w.png", roll, steps=50, cap=5)
+    fig = plot.plot_visits(mdp, tmp_path / "w.png", roll, steps=50, cap=5)
     assert is_png(tmp_path / "w.png")
+    bad = int((roll["cost"][:50] > 0).sum())
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert f"violating step (cost > 0): {bad} of 50" in texts
 
 
 def test_atomic_writes_and_compressed_npz(tmp_path: Path) -> None:

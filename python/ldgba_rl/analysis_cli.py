@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+import threading
+import time
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -12,7 +15,9 @@ from ldgba_rl._ldgba import MDP, Automaton, Policy, UnknownApError
 from ldgba_rl.scenario import Scenario
 from ldgba_rl.task import is_hoa_path, load_task
 
-__all__ = ["add_check", "add_evaluate"]
+__all__ = ["Phase", "add_check", "add_evaluate"]
+
+PROG = "ldgba-rl"
 
 
 class AnalysisCliError(Exception):
@@ -60,6 +65,12 @@ def add_evaluate(sub: Any) -> None:
         "known model and print the figures as one JSON line.",
     )
     p.add_argument("policy", metavar="POLICY", help="a policy file or a run folder")
+    p.add_argument("--no-optimum", action="store_true",
+                   help="skip the comparison with the optimum of the training objective "
+                   "(value iteration over the whole product; optimal_value, gap and "
+                   "fraction_optimal_actions are then null)")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress lines on stderr (-q also turns them off)")
     p.set_defaults(run=_run_evaluate)
 
 
@@ -118,5 +129,57 @@ def _run_evaluate(args: argparse.Namespace, out: TextIO) -> int:
     if path.is_dir():
         path = path / "policy.json"
     policy = Policy.load(path)
-    print(json.dumps(exact.exact(policy)), file=out)
+    phase = None if args.no_progress else Phase
+    print(json.dumps(exact.exact(policy, optimum=not args.no_optimum, phase=phase)), file=out)
     return 0
+
+
+class Phase:
+    """Feedback on stderr for a step that takes more than :data:`QUIET_SECONDS`: a line
+    saying what runs (on a terminal updated every second with the time so far), then how long
+    it took. Shorter steps print nothing."""
+
+    QUIET_SECONDS = 1.0
+
+    def __init__(self, what: str, stream: TextIO | None = None) -> None:
+        self.what = what
+        self.stream = stream if stream is not None else sys.stderr
+        self.tty = _isatty(self.stream)
+        self._done = threading.Event()
+        self._shown = False
+        self._thread = threading.Thread(target=self._tick, daemon=True)
+
+    def __enter__(self) -> Phase:
+        self._start = time.perf_counter()
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._done.set()
+        self._thread.join()
+        if self._shown:
+            took = time.perf_counter() - self._start
+            end = "\r" if self.tty else ""
+            self.stream.write(f"{end}{PROG}: {self.what}: {took:.1f} s\n")
+            self.stream.flush()
+
+    def _tick(self) -> None:
+        if self._done.wait(self.QUIET_SECONDS):
+            return
+        self._shown = True
+        while True:
+            took = time.perf_counter() - self._start
+            if self.tty:
+                self.stream.write(f"\r{PROG}: {self.what}... {took:.0f} s")
+            else:
+                self.stream.write(f"{PROG}: {self.what}...\n")
+            self.stream.flush()
+            if not self.tty or self._done.wait(1.0):
+                return
+
+
+def _isatty(stream: TextIO) -> bool:
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):
+        return False

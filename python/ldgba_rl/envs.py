@@ -18,7 +18,7 @@ from gymnasium.vector.utils import batch_space
 
 from ldgba_rl._ldgba import MDP, Automaton, EnvBatch, RelaxedProduct
 
-__all__ = ["ENV_ID", "DiscountAsTermination", "ProductEnv", "VectorProductEnv"]
+__all__ = ["ENV_ID", "DiscountAsTermination", "discount_ceiling", "ProductEnv", "VectorProductEnv"]
 
 ENV_ID = "ldgba_rl/Product-v0"
 """The registered id: ``gymnasium.make(ENV_ID, product=...)`` or ``scenario=...``, and
@@ -348,6 +348,16 @@ class VectorProductEnv(VectorEnv[Any, Any, Any]):
         return (_restore, (VectorProductEnv, self.product, self.num_envs, kwargs))
 
 
+def discount_ceiling(product: RelaxedProduct) -> float:
+    """The largest discount parameter of the product (``gamma``, ``gamma_b``): no move's
+    discount exceeds it, whatever the reward mode, so it is a valid constant ``gamma`` for
+    :class:`DiscountAsTermination` (a larger one is valid too: the termination draws absorb
+    the difference)."""
+    params = product.params
+    return float(max(v for k, v in params.items()
+                     if k.startswith("gamma") and isinstance(v, (int, float))))
+
+
 class DiscountAsTermination(gym.Wrapper[Any, Any, Any, Any]):
     """Lets a learner with one constant discount `gamma` (Stable-Baselines3, most deep-RL
     code) optimise our objective E[Σ_t (Π_{k<t} γ_k) r_t], whose per-step discount γ_k is
@@ -363,9 +373,7 @@ class DiscountAsTermination(gym.Wrapper[Any, Any, Any, Any]):
 
     def __init__(self, env: gym.Env[Any, Any], gamma: float | None = None) -> None:
         super().__init__(env)
-        params = env.unwrapped.product.params  # type: ignore[attr-defined]
-        top = max(params["gamma"], params["gamma_b"]) if params["reward"] == "multi-discount" \
-            else params["gamma"]
+        top = discount_ceiling(env.unwrapped.product)  # type: ignore[attr-defined]
         self.gamma = float(top if gamma is None else gamma)
         if not 0 < self.gamma <= 1:
             raise ValueError(f"gamma must be in (0, 1], not {self.gamma}")

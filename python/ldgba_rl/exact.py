@@ -4,6 +4,8 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from contextlib import AbstractContextManager, nullcontext
 from typing import Any
 
 from ldgba_rl._ldgba import MDP, Automaton, Policy, compare_optimum, evaluate, feasibility
@@ -36,15 +38,35 @@ def check(mdp: MDP, automaton: Automaton, hard: str | None = None) -> dict[str, 
     }
 
 
-def exact(policy: Policy) -> dict[str, Any]:
-    """Exact evaluation of `policy`, the optimum of its training objective and max Pr(φ)."""
+def exact(
+    policy: Policy,
+    *,
+    optimum: bool = True,
+    phase: Callable[[str], AbstractContextManager[Any]] | None = None,
+) -> dict[str, Any]:
+    """Exact evaluation of `policy`, the optimum of its training objective (unless not
+    `optimum`: its keys are then None and ``optimum_skipped`` says why) and max Pr(φ).
+
+    `phase(description)`, when given, is entered around each of the three analyses (for
+    progress output)."""
     start = time.perf_counter()
+    step = phase or (lambda _what: nullcontext())
     product = policy.product
-    ev = evaluate(product, policy)
-    opt = compare_optimum(product, policy=policy)
+    n = product.num_states
+    with step(f"evaluating the policy exactly ({n} product states)"):
+        ev = evaluate(product, policy)
+    if optimum:
+        with step(f"comparing with the optimum (value iteration on {n} product states)"):
+            opt: dict[str, Any] = compare_optimum(product, policy=policy)
+    else:
+        opt = {"optimal_value": None, "gap": None, "fraction_optimal_actions": None}
     # With a hard task, max Pr of both tasks (its monitor is the product's).
-    feas = feasibility(product.mdp, product.automaton, hard=product.hard)
-    extra = {} if product.hard is None else {"p_hard_violation": ev.p_hard_violation}
+    with step("computing max Pr(phi) (end components, interval iteration)"):
+        feas = feasibility(product.mdp, product.automaton, hard=product.hard)
+    extra: dict[str, Any] = {} if product.hard is None else {
+        "p_hard_violation": ev.p_hard_violation}
+    if not optimum:
+        extra["optimum_skipped"] = "--no-optimum"
     return {
         "p_accept": ev.p_accept,
         "p_exact": ev.p_exact,
@@ -57,7 +79,7 @@ def exact(policy: Policy) -> dict[str, Any]:
         "gap": opt["gap"],
         "fraction_optimal_actions": opt["fraction_optimal_actions"],
         "chain_states": ev.states,
-        "product_states": product.num_states,
+        "product_states": n,
         **extra,
         "seconds": round(time.perf_counter() - start, 4),
     }

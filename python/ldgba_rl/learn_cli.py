@@ -42,6 +42,20 @@ def _non_negative_float(text: str) -> float:
     return value
 
 
+EXACT_POINTS = 20
+"""Points of the exact learning curve that ``train`` and ``demo`` draw by default."""
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
+
+
 def _seed(text: str) -> int:
     try:
         value = int(text)
@@ -103,6 +117,10 @@ def add_train(sub: Any, positive_int: Callable[[str], int]) -> None:
     p.add_argument("--exact", choices=["auto", "always", "never"], default="auto",
                    help="exact analysis of the learned policy for report.json (auto: products "
                    f"up to {run.EXACT_AUTO_LIMIT} states)")
+    p.add_argument("--exact-points", type=_non_negative_int, metavar="N",
+                   help="evaluate the greedy policy exactly at N evenly spaced points of the "
+                   f"run, for the learning curves (default {EXACT_POINTS} when the exact "
+                   "analysis runs, else 0)")
     p.set_defaults(run=_run_train)
 
 
@@ -180,17 +198,19 @@ def _train_scenario(args: argparse.Namespace) -> Scenario:
 
 def _train(scenario: Scenario, progress: bool, checkpoint: str | None = None,
            checkpoint_every: int | None = None, resume: str | None = None,
-           product: RelaxedProduct | None = None) -> tuple[TrainResult, bool]:
+           product: RelaxedProduct | None = None, exact_points: int = 0,
+           ) -> tuple[TrainResult, bool]:
     """Train with the scenario's parameters (on `product` if built already); (result,
     interrupted)."""
     try:
         if product is None:
             result = scenario.train(progress=progress, checkpoint=checkpoint,
-                                    checkpoint_every=checkpoint_every, resume=resume)
+                                    checkpoint_every=checkpoint_every, resume=resume,
+                                    exact_points=exact_points)
         else:
             result = train(product, progress=progress, checkpoint=checkpoint,
                            checkpoint_every=checkpoint_every, resume=resume,
-                           **scenario.learner_params())
+                           exact_points=exact_points, **scenario.learner_params())
     except TrainingInterrupted as e:
         assert e.result is not None
         return e.result, True
@@ -218,8 +238,11 @@ def _run_train(args: argparse.Namespace, out: TextIO) -> int:
     log.debug("parameters: %s", scenario.train_params)
     run.prepare(folder, args.force or args.resume is not None)
     t0 = time.perf_counter()
+    points = args.exact_points
+    if points is None:
+        points = EXACT_POINTS if run.exact_skipped_for(product, args.exact) is None else 0
     result, interrupted = _train(scenario, not args.no_progress, args.checkpoint,
-                                 args.checkpoint_every, args.resume, product)
+                                 args.checkpoint_every, args.resume, product, points)
     timings["train"] = time.perf_counter() - t0
     rep = run.write(folder, scenario, result, say=lambda line: print(line, file=out),
                     exact=args.exact, timings=timings)
@@ -261,7 +284,7 @@ def _run_demo(args: argparse.Namespace, out: TextIO) -> int:
     else:
         folder = Path(tempfile.mkdtemp(prefix="ldgba-rl-demo-"))
     aut = scenario.automaton()
-    result, interrupted = _train(scenario, not args.no_progress)
+    result, interrupted = _train(scenario, not args.no_progress, exact_points=EXACT_POINTS)
     product = result.product
     assert product is not None
     rollout = result.policy.rollout(run.ROLLOUT_STEPS, scenario.train_params["seed"])
@@ -294,6 +317,6 @@ def _run_demo(args: argparse.Namespace, out: TextIO) -> int:
     ]
     for line in lines:
         print(line, file=out)
-    for line in run.plots(folder, scenario.name, result, rollout):
+    for line in run.plots(folder, scenario.name, result, rollout, ex):
         print(f"  {line}", file=out)
     return EXIT_INTERRUPTED if interrupted else 0

@@ -103,8 +103,10 @@ def plot_grid(
         raise ValueError("not a grid MDP: its state names are not of the form r{row}c{col}")
     rows = max(r for r, _ in cells) + 1
     cols = max(c for _, c in cells) + 1
-    # 2.5 inches more for the legend beside the grid.
-    fig = _figure(figsize=(max(4.0, cols * 0.6 + 1) + 2.5, max(4.0, rows * 0.6 + 1)),
+    # Cells of 0.6 inches up to a 10-inch map (a 40x40 grid: 0.25 inches), so the legend's
+    # text keeps its size against the map; 2.5 inches more for the legend beside the grid.
+    cell = min(0.6, 10.0 / max(rows, cols))
+    fig = _figure(figsize=(max(4.0, cols * cell + 1) + 2.5, max(4.0, rows * cell + 1)),
                   layout="constrained")
     ax = fig.subplots()
     colours = _colours(mdp.aps)
@@ -140,7 +142,8 @@ def plot_grid(
         ax.scatter([xs[0]], [ys[0]], marker="*", s=250, color="gold", edgecolors="black", zorder=4)
         bad = _violating(rollout, n)
         ax.scatter(xs[bad], ys[bad], marker="x", s=60, color="red", linewidths=2, zorder=6)
-    _legend(ax, colours, [a for a in mdp.aps if a in colours], rollout is not None)
+    violations = (len(bad), n) if rollout is not None and len(rollout["s"]) > 0 else None
+    _legend(ax, colours, [a for a in mdp.aps if a in colours], rollout is not None, violations)
     ax.set_xlim(0, cols)
     ax.set_ylim(rows, 0)
     ax.set_aspect("equal")
@@ -160,8 +163,10 @@ def _violating(rollout: Mapping[str, np.ndarray], n: int) -> np.ndarray:
     return np.flatnonzero(np.asarray(rollout["cost"][:n]) > 0)
 
 
-def _legend(ax: Any, colours: dict[str, Any], aps: list[str], trajectory: bool) -> None:
-    """A legend beside the axes: the trajectory's marks (with a rollout) and the AP colours."""
+def _legend(ax: Any, colours: dict[str, Any], aps: list[str], trajectory: bool,
+            violations: tuple[int, int] | None = None) -> None:
+    """A legend beside the axes: the trajectory's marks (with a rollout; `violations` =
+    (violating steps, steps drawn) goes into the mark's label) and the AP colours."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
@@ -171,7 +176,8 @@ def _legend(ax: Any, colours: dict[str, Any], aps: list[str], trajectory: bool) 
             Line2D([], [], color="0.2", marker="o", ms=4, mfc="C2", label="trajectory"),
             Line2D([], [], ls="", marker="*", ms=12, mfc="gold", mec="black", label="start"),
             Line2D([], [], ls="", marker="x", ms=7, mew=2, c="red",
-                   label="violating step (cost > 0)"),
+                   label="violating step (cost > 0)" + (
+                       f": {violations[0]} of {violations[1]}" if violations else "")),
         ]
     handles += [Patch(color=colours[a], alpha=0.7, label=a) for a in aps[:16]]
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8,
@@ -281,7 +287,8 @@ def plot_visits(
 ) -> Any:
     """The first `steps` steps of a rollout as a trace over the states it visits: one row per
     state (the `cap` most visited, in the order first reached; the others in one row
-    "other"), one dot per step coloured by the step's APs. Touches only the visited states,
+    "other"), one dot per step coloured by the step's APs, a red cross on each violating
+    step (cost > 0). Touches only the visited states,
     so it costs the same on a model of any size."""
     n = min(steps, len(rollout["s"]))
     seq = [int(x) for x in rollout["s"][:n]]
@@ -304,6 +311,8 @@ def plot_visits(
         aps = [a for a in probs if a != "init"]
         point_colours.append(colours[max(aps, key=lambda a: probs[a])] if aps else (0.3, 0.3, 0.3, 1))
     ax.scatter(np.arange(n), ys, c=point_colours, s=14, zorder=2)
+    bad = _violating(rollout, n)
+    ax.scatter(bad, ys[bad], marker="x", s=40, color="red", linewidths=1.5, zorder=3)
     rows = [names[s] for s in order] + (["other"] if len(counts) > len(order) else [])
     ax.set_yticks(np.arange(len(rows)), [r if len(r) <= 40 else r[:37] + "..." for r in rows],
                   fontsize=6 if len(rows) > 20 else 8)
@@ -315,8 +324,9 @@ def plot_visits(
     used = sorted({a for s in set(seq) for a in _ap_probabilities(mdp, s)}
                   & set(colours) - {"init"})
     handles = [Line2D([], [], ls="", marker="o", color=colours[a], label=a) for a in used]
-    if handles:
-        ax.legend(handles=handles, fontsize=7, loc="upper right")
+    handles.append(Line2D([], [], ls="", marker="x", ms=6, mew=1.5, c="red",
+                          label=f"violating step (cost > 0): {len(bad)} of {n}"))
+    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     what = (f"first {n} steps over {len(counts)} of {mdp.num_states} states"
             f"{f', the {len(order)} most visited shown' if len(counts) > len(order) else ''}")
     ax.set_title(f"{title}\n({what})" if title else what, fontsize=10)
@@ -350,16 +360,27 @@ def plot_learning_curves(
     *,
     window: int | None = None,
     title: str | None = None,
+    exact_curve: Mapping[str, np.ndarray] | None = None,
+    optimal_value: float | None = None,
+    max_p_phi: float | None = None,
 ) -> Any:
     """Per-episode return, earning (accepting) moves, violation cost and completed rounds,
     each with its rolling mean over `window` episodes (default: 1 % of the run); runs of more
-    than :data:`CURVE_POINTS` episodes are drawn at every k-th episode; saved to `path`
-    unless None; returns the figure."""
+    than :data:`CURVE_POINTS` episodes are drawn at every k-th episode. With `exact_curve`
+    (``TrainResult.exact_curve``) a first row shows the greedy policy's exact Pr(task) and
+    value at its points against `max_p_phi` and `optimal_value` (:func:`plot_exact_curve`).
+    Saved to `path` unless None; returns the figure."""
     n = len(stats["return"])
     window = window or max(1, n // 100)
-    fig = _figure(figsize=(10, 6), layout="constrained")
-    axes = fig.subplots(2, 2, sharex=True).ravel()
-    panels = [("return", "return"), ("accepting", "accepting rewards (earning moves)"),
+    rows = 3 if exact_curve is not None else 2
+    fig = _figure(figsize=(10, 3 * rows), layout="constrained")
+    grid = fig.subplots(rows, 2, sharex=True)
+    if exact_curve is not None:
+        plot_exact_curve(exact_curve, optimal_value=optimal_value, max_p_phi=max_p_phi,
+                         axes=grid[0])
+    axes = grid[-2:].ravel()
+    panels = [("return", "return of the exploring agent"),
+              ("accepting", "accepting rewards (earning moves)"),
               ("violation", "violation cost"), ("rounds", "rounds completed")]
     # Every `stride`-th episode: a line of more points than pixels shows nothing more.
     stride = max(1, math.ceil(n / CURVE_POINTS))
@@ -371,11 +392,48 @@ def plot_learning_curves(
                 label=f"rolling mean ({window} episodes)")
         ax.set_title(label, fontsize=10)
         ax.grid(alpha=0.3)
-    for ax in axes:
         ax.legend(fontsize=8)
     for ax in axes[2:]:
         ax.set_xlabel("episode")
     fig.suptitle(title or "learning curves")
+    return _save(fig, path)
+
+
+def plot_exact_curve(
+    curve: Mapping[str, np.ndarray],
+    path: str | Path | None = None,
+    *,
+    optimal_value: float | None = None,
+    max_p_phi: float | None = None,
+    axes: Any = None,
+    title: str | None = None,
+) -> Any:
+    """Two panels over the episodes of `curve` (``TrainResult.exact_curve``): the greedy
+    policy's exact Pr(task) with `max_p_phi` (the best any policy achieves) and its exact
+    value of the training objective with `optimal_value`. Draws into `axes` (two matplotlib
+    axes) if given, else a new figure saved to `path` unless None; returns the figure."""
+    fig = None
+    if axes is None:
+        fig = _figure(figsize=(10, 3.2), layout="constrained")
+        axes = fig.subplots(1, 2, sharex=True)
+        fig.suptitle(title or "greedy policy, evaluated exactly")
+    episodes = np.asarray(curve["episode"])
+    panels = [("p_exact", "greedy policy: exact Pr(task)", max_p_phi, "max Pr(φ), any policy"),
+              ("value", "greedy policy: exact value (training objective)", optimal_value,
+               "optimal value")]
+    for ax, (key, label, best, best_label) in zip(axes, panels):
+        ax.plot(episodes, np.asarray(curve[key]), color="C2", marker="o", ms=4, lw=1.5,
+                label=f"greedy policy ({len(episodes)} points)")
+        if best is not None:
+            ax.axhline(best, color="C3", ls="--", lw=1, label=best_label)
+        ax.set_title(label, fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    axes[0].set_ylim(-0.03, 1.03)
+    if fig is None:
+        return axes[0].get_figure()
+    for ax in axes:
+        ax.set_xlabel("episode")
     return _save(fig, path)
 
 

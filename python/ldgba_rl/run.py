@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from ldgba_rl import _files
+from ldgba_rl._ldgba import RelaxedProduct
 from ldgba_rl import exact as exact_analysis
 from ldgba_rl.report import rollout_summary
 from ldgba_rl.scenario import Scenario
@@ -43,8 +44,12 @@ value iteration of the optimum takes minutes (``ldgba-rl evaluate`` does it late
 def exact_skipped(result: TrainResult, when: str) -> str | None:
     """Why :func:`exact_block` gives no analysis for `when` (None when it does one); the
     reason goes into ``report.json`` as ``exact_skipped``."""
-    product = result.product
-    assert product is not None
+    assert result.product is not None
+    return exact_skipped_for(result.product, when)
+
+
+def exact_skipped_for(product: RelaxedProduct, when: str) -> str | None:
+    """:func:`exact_skipped` for a product (before training)."""
     if when == "never":
         return "--exact never"
     if when == "auto" and product.num_states > EXACT_AUTO_LIMIT:
@@ -119,8 +124,16 @@ def report(
         "config": result.config,
         "rollout": rollout_summary(result.policy, rollout),
         "exact": exact,
+        "exact_curve": curve_lists(result),
         "provenance": provenance(),
     }
+
+
+def curve_lists(result: TrainResult) -> dict[str, list[Any]] | None:
+    """``TrainResult.exact_curve`` as JSON lists (None without one)."""
+    if result.exact_curve is None:
+        return None
+    return {k: v.tolist() for k, v in result.exact_curve.items()}
 
 
 def write(
@@ -156,7 +169,7 @@ def write(
     log.info("wrote %s: config.toml, policy.json, stats.npz, report.json", folder)
     times["report"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    lines, rep["plots"] = plot_files(folder, scenario.name, result, rollout)
+    lines, rep["plots"] = plot_files(folder, scenario.name, result, rollout, ex)
     for line in lines:
         say(line)
     times["plots"] = time.perf_counter() - t0
@@ -165,15 +178,18 @@ def write(
     return rep
 
 
-def plots(folder: Path, name: str, result: TrainResult, rollout: dict[str, np.ndarray]) -> list[str]:
+def plots(folder: Path, name: str, result: TrainResult, rollout: dict[str, np.ndarray],
+          exact: dict[str, Any] | None = None) -> list[str]:
     """Draw the trajectory and learning curves; one line saying what was written or why not."""
-    return plot_files(folder, name, result, rollout)[0]
+    return plot_files(folder, name, result, rollout, exact)[0]
 
 
 def plot_files(folder: Path, name: str, result: TrainResult, rollout: dict[str, np.ndarray],
-               ) -> tuple[list[str], dict[str, Any]]:
+               exact: dict[str, Any] | None = None) -> tuple[list[str], dict[str, Any]]:
     """:func:`plots`, and what ``report.json`` says of them: the files and what the
-    trajectory shows (``trajectory_kind``: grid, regions or visits), or ``skipped``."""
+    trajectory shows (``trajectory_kind``: grid, regions or visits), or ``skipped``. The
+    learning curves show ``result.exact_curve`` against the optimum and max Pr(φ) of
+    `exact` (the ``exact`` block) when there is one."""
     from ldgba_rl import plot
 
     if not plot.available():
@@ -182,7 +198,11 @@ def plot_files(folder: Path, name: str, result: TrainResult, rollout: dict[str, 
     kind = plot.trajectory_kind(result.policy.product.mdp)
     traj, curves = folder / "trajectory.png", folder / "learning_curves.png"
     plot.plot_trajectory(result.policy, rollout, traj, title=f"{name}: greedy trajectory")
-    plot.plot_learning_curves(result.stats, curves, title=f"{name}: learning curves")
+    best = exact or {}
+    plot.plot_learning_curves(result.stats, curves, title=f"{name}: learning curves",
+                              exact_curve=result.exact_curve,
+                              optimal_value=best.get("optimal_value"),
+                              max_p_phi=best.get("max_p_phi"))
     lines = [f"plots: {traj}, {curves}"]
     if kind == "visits":
         lines.append(f"plots: the trajectory shows the states the greedy rollout visits (at most "

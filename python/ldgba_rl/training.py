@@ -27,6 +27,7 @@ from ldgba_rl._ldgba import (
     Trainer,
     TrainerGroup,
     TrainError,
+    evaluate,
     param_specs,
 )
 
@@ -102,6 +103,9 @@ class TrainResult:
     """The product learned on."""
     updates: int = 0
     """Q-updates made: the steps, plus the counterfactual ones when enabled."""
+    exact_curve: dict[str, np.ndarray] | None = None
+    """With ``exact_points``: ``episode``, ``steps``, ``p_exact``, ``value`` and ``residual``
+    of the greedy policy evaluated exactly at each point (:class:`ExactCurve`)."""
 
     @property
     def steps_per_second(self) -> float:
@@ -131,10 +135,64 @@ def product_config(product: RelaxedProduct) -> dict[str, Any]:
     }
 
 
+CURVE_TOLERANCE = 1e-9
+"""Tolerance of the evaluations behind :class:`ExactCurve` (a plot's resolution is coarser)."""
+
+CURVE_MAX_SWEEPS = 20_000
+"""Sweeps per component of those evaluations: an early greedy policy can induce a chain that
+converges slowly (20 s at the default 2 000 000 on the office), so a point stops there and
+records its ``residual``."""
+
+
+class ExactCurve:
+    """The greedy policy's exact Pr(task) and value at `points` evenly spaced episode counts
+    of a run of `episodes` (``ldgba_rl.evaluate`` on the known model): the learning curve of
+    what the policy achieves, not of what the exploring agent collected."""
+
+    def __init__(self, episodes: int, points: int, seed: int) -> None:
+        if isinstance(points, bool) or not isinstance(points, int) or points < 0:
+            raise TrainError(f"exact_points must be a non-negative integer, got {points!r}")
+        marks = {max(1, round(episodes * k / points)) for k in range(1, points + 1)}
+        self.marks = sorted(marks) if points else []
+        self.seed = seed
+        self.rows: list[tuple[int, int, float, float, float]] = []
+        self.seconds = 0.0
+        """Time spent evaluating (not counted as training time)."""
+
+    def room(self, done: int) -> int | None:
+        """Episodes until the next point after `done` (None: no point left)."""
+        later = [m - done for m in self.marks if m > done]
+        return later[0] if later else None
+
+    def record(self, trainer: Trainer, product: RelaxedProduct) -> None:
+        """Evaluate the greedy policy if the trainer stands at a point."""
+        done = trainer.episodes_done
+        if done in self.marks and (not self.rows or self.rows[-1][0] != done):
+            t0 = time.perf_counter()
+            ev = evaluate(product, trainer.greedy_policy(self.seed),
+                          tolerance=CURVE_TOLERANCE, max_sweeps=CURVE_MAX_SWEEPS)
+            self.rows.append((done, trainer.steps_done, ev.p_exact, ev.value, ev.residual))
+            self.seconds += time.perf_counter() - t0
+
+    def arrays(self) -> dict[str, np.ndarray] | None:
+        """The points as arrays, or None without points."""
+        if not self.marks:
+            return None
+        cols = list(zip(*self.rows)) if self.rows else [()] * 5
+        return {"episode": np.array(cols[0], dtype=np.int64),
+                "steps": np.array(cols[1], dtype=np.int64),
+                "p_exact": np.array(cols[2], dtype=np.float64),
+                "value": np.array(cols[3], dtype=np.float64),
+                "residual": np.array(cols[4], dtype=np.float64)}
+
+
 def _result(
-    trainer: Trainer, product: RelaxedProduct, seconds: float, interrupted: bool
+    trainer: Trainer, product: RelaxedProduct, seconds: float, interrupted: bool,
+    curve: ExactCurve | None = None,
 ) -> TrainResult:
     config = {**trainer.config, **product_config(product)}
+    if curve is not None:
+        seconds -= curve.seconds
     return TrainResult(
         q=trainer.q,
         stats=trainer.stats(),
@@ -146,6 +204,7 @@ def _result(
         interrupted=interrupted,
         product=product,
         updates=trainer.updates_done,
+        exact_curve=curve.arrays() if curve is not None else None,
     )
 
 
@@ -185,6 +244,7 @@ def train(
     checkpoint: str | os.PathLike[str] | None = None,
     checkpoint_every: int | None = None,
     resume: str | os.PathLike[str] | None = None,
+    exact_points: int = 0,
     **params: Unpack[_TrainParams],
 ) -> TrainResult:
     """Q-learning (paper Alg. 3) on `product`, reproducible from `seed`.
@@ -204,6 +264,9 @@ def train(
 
     With `counterfactual`, every real move also updates the other automaton states,
     frontiers and edges with the same MDP action and sampled successor.
+
+    With `exact_points` > 0, the greedy policy is evaluated exactly (``ldgba_rl.evaluate``)
+    at that many evenly spaced episode counts; ``TrainResult.exact_curve`` holds the figures.
     """
     if checkpoint_every is not None and (
         isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, int)
@@ -216,6 +279,7 @@ def train(
         trainer = _resumed(Path(resume), trainer, product)
     every = checkpoint_every or max(1, episodes // 10)
     chunks = _Chunks(chunk_episodes, horizon)
+    curve = ExactCurve(episodes, exact_points, seed)
     start = time.perf_counter()
 
     def save() -> None:
@@ -223,12 +287,14 @@ def train(
             trainer.save_checkpoint(checkpoint)
 
     def run(n: int) -> int:
-        if checkpoint is None:
-            return int(trainer.run(n))
         done = trainer.episodes_done
-        ran = int(trainer.run(min(n, every - done % every)))
-        if (done + ran) % every == 0:
+        limits = [n, curve.room(done) or n]
+        if checkpoint is not None:
+            limits.append(every - done % every)
+        ran = int(trainer.run(min(limits)))
+        if checkpoint is not None and (done + ran) % every == 0:
             save()
+        curve.record(trainer, product)
         return ran
 
     done = trainer.episodes_done
@@ -239,10 +305,10 @@ def train(
         except KeyboardInterrupt:
             # The chunk that was running completed: the checkpoint is a consistent state.
             save()
-            partial = _result(trainer, product, time.perf_counter() - start, True)
+            partial = _result(trainer, product, time.perf_counter() - start, True, curve)
             raise TrainingInterrupted([partial]) from None
     save()
-    return _result(trainer, product, time.perf_counter() - start, False)
+    return _result(trainer, product, time.perf_counter() - start, False, curve)
 
 
 def _resumed(path: Path, fresh: Trainer, product: RelaxedProduct) -> Trainer:
