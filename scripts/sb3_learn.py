@@ -17,9 +17,10 @@ import argparse
 import json
 import sys
 import time
+from typing import Any
 
 
-def _model(algo: str, env: object, gamma: float, seed: int) -> object:
+def _model(algo: str, env: Any, gamma: float, seed: int) -> Any:
     """The SB3 learner with the settings docs/gym.md reports."""
     from stable_baselines3 import DQN, PPO
 
@@ -63,7 +64,7 @@ def main() -> int:
     model = _model(args.algo, env, env.gamma, args.seed)
     checks = ExactCheckpoints(env, args.eval_every, args.target, say=print)
     start = time.perf_counter()
-    model.learn(total_timesteps=args.timesteps, callback=checks)  # type: ignore[attr-defined]
+    model.learn(total_timesteps=args.timesteps, callback=checks)
     seconds = time.perf_counter() - start
     steps, _, p_exact, value = checks.history[-1] if checks.history else (0, 0.0, 0.0, 0.0)
     print(json.dumps({"scenario": args.scenario, "algo": args.algo, "moves": args.moves,

@@ -94,7 +94,7 @@ def test_a_40x40_grid_figure_keeps_its_legend_readable() -> None:
     texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     bad = int((roll["cost"][:300] > 0).sum())
     assert {"trajectory", "start", "b1", "b2", "b3", "obs", "sply"} <= set(texts)
-    assert f"violating step (cost > 0): {bad} of 300" in texts
+    assert f"violating step (cost > 0)\n{bad} of 300 steps" in texts
 
 
 def test_evaluate_without_the_optimum(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -50,7 +50,7 @@ def test_grid_trajectory_and_curves(tmp_path: Path) -> None:
     ]
     assert {"start", "b1", "obs"} <= set(labels)
     bad = int((roll["cost"][:200] > 0).sum())
-    assert f"violating step (cost > 0): {bad} of 200" in labels
+    assert f"violating step (cost > 0)\n{bad} of 200 steps" in labels
     fig = plot.plot_learning_curves(r.stats, tmp_path / "c.png", window=10)
     assert is_png(tmp_path / "c.png") and len(fig.axes) == 4
     assert plot.plot_learning_curves(r.stats).axes  # no path: the figure only
@@ -108,7 +108,7 @@ def test_a_large_generic_model_plots_the_visited_states(tmp_path: Path) -> None:
     assert is_png(tmp_path / "w.png")
     bad = int((roll["cost"][:50] > 0).sum())
     texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-    assert f"violating step (cost > 0): {bad} of 50" in texts
+    assert f"violating step (cost > 0)\n{bad} of 50 steps" in texts
 
 
 def test_atomic_writes_and_compressed_npz(tmp_path: Path) -> None:

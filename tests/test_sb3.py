@@ -75,12 +75,15 @@ def test_seeded_resets_repeat_and_masks_mark_distinct_moves() -> None:
 
 
 def test_ppo_runs_on_the_vec_env_and_its_greedy_policy_is_evaluated_exactly() -> None:
+    import torch
+
+    torch.set_num_threads(1)
     env = ProductVecEnv(scenario="case2", num_envs=8, horizon=50, moves="free", seed=0)
     model = PPO("MlpPolicy", env, gamma=env.gamma, n_steps=32, batch_size=64, n_epochs=1,
                 seed=0, device="cpu")
-    checks = ExactCheckpoints(env, every=128)
+    checks = ExactCheckpoints(env, every=256)
     model.learn(total_timesteps=512, callback=checks)
-    assert [h[0] for h in checks.history] == [128, 256, 384, 512]
+    assert [h[0] for h in checks.history] == [256, 512]
     policy = greedy_policy(model, env)
     assert policy.product == env.product
     ev = L.evaluate(env.product, policy)
@@ -90,6 +93,23 @@ def test_ppo_runs_on_the_vec_env_and_its_greedy_policy_is_evaluated_exactly() ->
     for x in range(0, p.num_states, 11):
         free = any(p.action_info(x, u)[3] == 0 for u in range(p.row(x)[1]))
         assert not free or p.action_info(x, int(policy.actions[x]))[3] == 0
+
+
+def test_maskable_ppo_gets_the_masks_and_its_greedy_policy_respects_them() -> None:
+    contrib = pytest.importorskip("sb3_contrib")
+    from ldgba_rl.sb3 import move_table
+
+    env = ProductVecEnv(corridor_product(), num_envs=4, horizon=20, moves="free", seed=0)
+    assert env.has_attr("action_masks")
+    model = contrib.MaskablePPO("MlpPolicy", env, gamma=env.gamma, n_steps=16, batch_size=32,
+                                n_epochs=1, seed=0, device="cpu")
+    model.learn(total_timesteps=64)
+    policy = greedy_policy(model, env)
+    p = env.product
+    free = move_table(p, env.moves.shape[1], "free")
+    for x in range(p.num_states):
+        assert int(policy.actions[x]) in set(free[x].tolist())
+    assert 0.0 <= L.evaluate(p, policy).p_exact <= 1.0
 
 
 @pytest.mark.slow

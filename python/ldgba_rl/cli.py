@@ -289,14 +289,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (CliError, LdgbaError, learn_cli.RunFolderError, analysis_cli.AnalysisCliError,
             reproduce_cli.R.ReproduceError) as e:
         _fail(str(e))
+    except BrokenPipeError:
+        # The reader (e.g. `head`) went away: not an error of ours. Point stdout at devnull
+        # so the interpreter's final flush does not raise again. (Before OSError, its base.)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except OSError as e:
         where = f"{e.filename}: " if e.filename else ""
         _fail(f"{where}{e.strerror or e}")
-    except BrokenPipeError:
-        # The reader (e.g. `head`) went away: not an error of ours. Point stdout at devnull
-        # so the interpreter's final flush does not raise again.
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 1
     except KeyboardInterrupt:
         return 130
     return code or 0

@@ -105,8 +105,8 @@ def plot_grid(
     cols = max(c for _, c in cells) + 1
     # Cells of 0.6 inches up to a 10-inch map (a 40x40 grid: 0.25 inches), so the legend's
     # text keeps its size against the map; 2.5 inches more for the legend beside the grid.
-    cell = min(0.6, 10.0 / max(rows, cols))
-    fig = _figure(figsize=(max(4.0, cols * cell + 1) + 2.5, max(4.0, rows * cell + 1)),
+    inch = min(0.6, 10.0 / max(rows, cols))
+    fig = _figure(figsize=(max(4.0, cols * inch + 1) + 2.5, max(4.0, rows * inch + 1)),
                   layout="constrained")
     ax = fig.subplots()
     colours = _colours(mdp.aps)
@@ -177,7 +177,7 @@ def _legend(ax: Any, colours: dict[str, Any], aps: list[str], trajectory: bool,
             Line2D([], [], ls="", marker="*", ms=12, mfc="gold", mec="black", label="start"),
             Line2D([], [], ls="", marker="x", ms=7, mew=2, c="red",
                    label="violating step (cost > 0)" + (
-                       f": {violations[0]} of {violations[1]}" if violations else "")),
+                       f"\n{violations[0]} of {violations[1]} steps" if violations else "")),
         ]
     handles += [Patch(color=colours[a], alpha=0.7, label=a) for a in aps[:16]]
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8,
@@ -325,7 +325,7 @@ def plot_visits(
                   & set(colours) - {"init"})
     handles = [Line2D([], [], ls="", marker="o", color=colours[a], label=a) for a in used]
     handles.append(Line2D([], [], ls="", marker="x", ms=6, mew=1.5, c="red",
-                          label=f"violating step (cost > 0): {len(bad)} of {n}"))
+                          label=f"violating step (cost > 0)\n{len(bad)} of {n} steps"))
     ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     what = (f"first {n} steps over {len(counts)} of {mdp.num_states} states"
             f"{f', the {len(order)} most visited shown' if len(counts) > len(order) else ''}")
