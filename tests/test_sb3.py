@@ -60,6 +60,26 @@ def test_discount_terminations_happen_at_rate_one_minus_gamma_ratio() -> None:
     assert not dones[0].any() and not dones[1].any() and dones[2].all()
 
 
+def test_factored_observations_are_the_dict_observation_one_hot() -> None:
+    from ldgba_rl.envs import ProductEnv
+
+    p = L.Scenario.from_toml(L.scenarios.path("case3a_hard")).product()
+    env = ProductVecEnv(p, num_envs=1)
+    single = ProductEnv(p, observation="dict")
+    sizes = [p.num_mdp_states, single._batch.max_labels, p.num_automaton_states,
+             p.num_hard_states]
+    for x in range(0, p.num_states, max(1, p.num_states // 50)):
+        single._state = x
+        d = single._obs(x)
+        ones = np.cumsum([0, *sizes[:-1]]) + np.array([d["s"], d["l"], d["q"], d["h"]])
+        row = env.observe(np.array([x]))[0]
+        assert row.shape == (sum(sizes) + p.num_acceptance_sets,)
+        assert np.flatnonzero(row[: sum(sizes)]).tolist() == ones.tolist()
+        assert row[sum(sizes):].tolist() == d["T"].tolist()
+    hot = ProductVecEnv(p, num_envs=1, features="onehot").observe(np.array([3, 0]))
+    assert hot.shape == (2, p.num_states) and hot[0, 3] == 1 and hot.sum() == 2
+
+
 def test_seeded_resets_repeat_and_masks_mark_distinct_moves() -> None:
     a = ProductVecEnv(scenario="case1", num_envs=4, seed=7)
     b = ProductVecEnv(scenario="case1", num_envs=4, seed=7)

@@ -15,7 +15,7 @@ from ldgba_rl._ldgba import MDP, Automaton, Policy, UnknownApError
 from ldgba_rl.scenario import Scenario
 from ldgba_rl.task import is_hoa_path, load_task
 
-__all__ = ["Phase", "add_check", "add_evaluate"]
+__all__ = ["Phase", "add_check", "add_evaluate", "non_negative_int"]
 
 PROG = "ldgba-rl"
 
@@ -38,7 +38,7 @@ def add_check(sub: Any) -> None:
     p.add_argument("formula", nargs="?", metavar="FORMULA",
                    help="the LTL formula, or a .hoa file of any acceptance (default: the "
                    "scenario's formula)")
-    p.add_argument("--index", type=_index, metavar="K",
+    p.add_argument("--index", type=non_negative_int, metavar="K",
                    help="the K-th automaton (0-based) of a .hoa file holding several")
     p.add_argument("--hard", metavar="FORMULA",
                    help="a hard safety task too: max Pr of both (default: the scenario's)")
@@ -46,7 +46,8 @@ def add_check(sub: Any) -> None:
     p.set_defaults(run=_run_check)
 
 
-def _index(text: str) -> int:
+def non_negative_int(text: str) -> int:
+    """argparse type: an integer >= 0 (``--index``, ``train --exact-points``)."""
     try:
         value = int(text)
     except ValueError:

@@ -16,6 +16,7 @@ import tomli_w
 
 from ldgba_rl import model_cli, models, run, scenarios
 from ldgba_rl._ldgba import RelaxedProduct, param_specs
+from ldgba_rl.analysis_cli import non_negative_int
 from ldgba_rl.run import RunFolderError
 from ldgba_rl.scenario import REWARDS, Scenario, ScenarioError
 from ldgba_rl.training import TrainingInterrupted, TrainResult, train
@@ -44,16 +45,6 @@ def _non_negative_float(text: str) -> float:
 
 EXACT_POINTS = 20
 """Points of the exact learning curve that ``train`` and ``demo`` draw by default."""
-
-
-def _non_negative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
-    return value
 
 
 def _seed(text: str) -> int:
@@ -117,7 +108,7 @@ def add_train(sub: Any, positive_int: Callable[[str], int]) -> None:
     p.add_argument("--exact", choices=["auto", "always", "never"], default="auto",
                    help="exact analysis of the learned policy for report.json (auto: products "
                    f"up to {run.EXACT_AUTO_LIMIT} states)")
-    p.add_argument("--exact-points", type=_non_negative_int, metavar="N",
+    p.add_argument("--exact-points", type=non_negative_int, metavar="N",
                    help="evaluate the greedy policy exactly at N evenly spaced points of the "
                    f"run, for the learning curves (default {EXACT_POINTS} when the exact "
                    "analysis runs, else 0)")

@@ -19,7 +19,8 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 from ldgba_rl._ldgba import EnvBatch, Policy, RelaxedProduct, evaluate
 from ldgba_rl.envs import InvalidAction, _resolve, discount_ceiling
 
-__all__ = ["ExactCheckpoints", "Features", "Moves", "ProductVecEnv", "features", "greedy_policy", "move_table"]
+__all__ = ["Encoder", "ExactCheckpoints", "Features", "Moves", "ProductVecEnv", "greedy_policy",
+           "move_table"]
 
 Features = Literal["factored", "onehot"]
 """``"onehot"``: one-hot of the product state; ``"factored"``: one-hot of s, of the label
@@ -56,31 +57,49 @@ def move_table(product: RelaxedProduct, max_actions: int, moves: Moves) -> np.nd
     return table
 
 
-def features(product: RelaxedProduct, max_labels: int, kind: Features) -> np.ndarray:
-    """The observation vector (float32) of every product state, one row per state."""
-    n = product.num_states
-    if kind == "onehot":
-        return np.eye(n, dtype=np.float32)
-    if kind != "factored":
-        raise ValueError(f"features must be 'factored' or 'onehot', not {kind!r}")
-    parts = np.array([product.decode(x) for x in range(n)], dtype=np.int64)
-    sizes = [product.num_mdp_states, max_labels, product.num_automaton_states]
-    columns = [parts[:, 0], parts[:, 1], parts[:, 2]]
-    if product.hard is not None:
-        sizes.append(product.num_hard_states)
-        columns.append(np.array([product.hard_state(x) for x in range(n)], dtype=np.int64))
-    blocks = [np.eye(size, dtype=np.float32)[col] for size, col in zip(sizes, columns)]
-    bits = 1 << np.arange(product.num_acceptance_sets, dtype=np.int64)
-    blocks.append(((parts[:, 3:4] & bits) != 0).astype(np.float32))
-    return np.concatenate(blocks, axis=1)
+class Encoder:
+    """Observation vectors (float32) of product states, built on demand: a product of 100 000
+    states would need gigabytes as a dense table."""
+
+    def __init__(self, product: RelaxedProduct, max_labels: int, kind: Features) -> None:
+        n = product.num_states
+        if kind == "onehot":
+            self.hot = np.arange(n, dtype=np.int64)[:, None]
+            self.bits = np.zeros((n, 0), dtype=np.float32)
+            self.dim = n
+            return
+        if kind != "factored":
+            raise ValueError(f"features must be 'factored' or 'onehot', not {kind!r}")
+        parts = np.array([product.decode(x) for x in range(n)], dtype=np.int64).reshape(n, 4)
+        sizes = [product.num_mdp_states, max_labels, product.num_automaton_states]
+        columns = [parts[:, 0], parts[:, 1], parts[:, 2]]
+        if product.hard is not None:
+            sizes.append(product.num_hard_states)
+            columns.append(np.array([product.hard_state(x) for x in range(n)], dtype=np.int64))
+        offsets = np.cumsum([0, *sizes[:-1]])
+        # The column of each one-hot block's 1, per state.
+        self.hot = np.stack([col + off for col, off in zip(columns, offsets)], axis=1)
+        bits = 1 << np.arange(product.num_acceptance_sets, dtype=np.int64)
+        self.bits = ((parts[:, 3:4] & bits) != 0).astype(np.float32)
+        self.dim = int(sum(sizes)) + product.num_acceptance_sets
+
+    def __call__(self, states: np.ndarray) -> np.ndarray:
+        """The observations of `states` (one row each)."""
+        xs = np.asarray(states, dtype=np.int64).reshape(-1)
+        out = np.zeros((len(xs), self.dim), dtype=np.float32)
+        out[np.arange(len(xs))[:, None], self.hot[xs]] = 1.0
+        if self.bits.shape[1]:
+            out[:, self.dim - self.bits.shape[1]:] = self.bits[xs]
+        return out
 
 
 class ProductVecEnv(VecEnv):
     """`num_envs` episodes of a product as an SB3 ``VecEnv``, all stepped in one Rust call
     (``EnvBatch``), with :class:`~ldgba_rl.envs.DiscountAsTermination` built in.
 
-    Observations are rows of :func:`features` (a ``Box`` of float32); actions index the
-    state's Q-row (``invalid_action`` as in ``ProductEnv``). After a move of discount γ_k
+    Observations are float32 vectors (:class:`Encoder`, `features`); action ``a`` takes
+    row index ``moves[x, a]`` (:func:`move_table`: every row index, or the moves of cost 0
+    with ``moves="free"``). After a move of discount γ_k
     (``info["discount"]`` of ``ProductEnv``) an episode ends with probability
     1 − γ_k / `gamma` (`gamma` defaulting to the product's largest discount), so a learner
     given ``gamma=env.gamma`` optimises our objective; ``gamma=1`` with
@@ -115,9 +134,11 @@ class ProductVecEnv(VecEnv):
             raise ValueError(f"gamma must be in (0, 1], not {self.gamma}")
         self._batch = EnvBatch(product, num_envs, random_start=random_start, horizon=horizon,
                                invalid_action=invalid_action)
-        self.table = _features(product, self._batch.max_labels, features)
+        self.observe = Encoder(product, self._batch.max_labels, features)
+        """The observations of given product states (``env.observe(states)``)."""
         self.moves = move_table(product, self._batch.max_actions, moves)
-        space = spaces.Box(0.0, 1.0, shape=(self.table.shape[1],), dtype=np.float32)
+        """``moves[x, a]``: the row index action `a` takes in state `x`."""
+        space = spaces.Box(0.0, 1.0, shape=(self.observe.dim,), dtype=np.float32)
         super().__init__(num_envs, space, spaces.Discrete(self.moves.shape[1]))
         self._kill = np.random.default_rng(None if seed is None else [seed % _SEED_MOD, 1])
         self._base_seed = seed
@@ -134,7 +155,7 @@ class ProductVecEnv(VecEnv):
             self._batch.reset(i, None if s is None else s % _SEED_MOD)
         self._base_seed = None
         self._reset_seeds()
-        return self.table[self._batch.states()]
+        return self.observe(self._batch.states())
 
     def step_async(self, actions: np.ndarray) -> None:
         """Remember the actions; ``step_wait`` steps."""
@@ -154,7 +175,7 @@ class ProductVecEnv(VecEnv):
         if self.discount_termination:
             killed = ~term & (self._kill.random(self.num_envs) >= disc / self.gamma)
         done = term | trunc | killed
-        obs = self.table[nxt]
+        obs = self.observe(nxt)
         infos: list[dict[str, Any]] = [
             {"cost": float(c), "earned": bool(e)} for c, e in zip(cost, earned)
         ]
@@ -162,7 +183,7 @@ class ProductVecEnv(VecEnv):
             infos[i]["terminal_observation"] = obs[i].copy()
             infos[i]["TimeLimit.truncated"] = bool(trunc[i] and not term[i] and not killed[i])
             infos[i]["discount_terminated"] = bool(killed[i])
-            obs[i] = self.table[self._batch.reset(int(i))]
+            obs[i] = self.observe(np.array([self._batch.reset(int(i))]))[0]
         return obs, rew.astype(np.float32), done, infos
 
     def action_masks(self) -> np.ndarray:
@@ -206,24 +227,25 @@ class ProductVecEnv(VecEnv):
         return [False] * len(list(self._get_indices(indices)))
 
 
-_features = features
-
-
 def _period(row: np.ndarray) -> int:
     """How many leading entries of a wrapped move row are distinct."""
     repeats = np.flatnonzero(row[1:] == row[0])
     return int(repeats[0]) + 1 if len(repeats) else len(row)
 
 
-def greedy_policy(model: Any, env: ProductVecEnv) -> Policy:
-    """The model's deterministic action in every product state, taken through `env`'s move
-    table, as an exact :class:`Policy` of `env`'s product (for ``ldgba_rl.evaluate``);
-    masked models (sb3-contrib) get every state's mask."""
-    kwargs: dict[str, Any] = {}
-    if "action_masks" in model.predict.__code__.co_varnames:
-        kwargs["action_masks"] = env.masks
-    actions, _ = model.predict(env.table, deterministic=True, **kwargs)
-    rows = env.moves[np.arange(env.product.num_states), np.asarray(actions, dtype=np.int64)]
+def greedy_policy(model: Any, env: ProductVecEnv, chunk: int = 4096) -> Policy:
+    """The model's deterministic action in every product state (`chunk` states per
+    ``predict``), taken through `env`'s move table, as an exact :class:`Policy` of `env`'s
+    product (for ``ldgba_rl.evaluate``); masked models (sb3-contrib) get each state's mask."""
+    n = env.product.num_states
+    masked = "action_masks" in model.predict.__code__.co_varnames
+    actions = np.empty(n, dtype=np.int64)
+    for lo in range(0, n, chunk):
+        xs = np.arange(lo, min(n, lo + chunk))
+        kwargs = {"action_masks": env.masks[xs]} if masked else {}
+        a, _ = model.predict(env.observe(xs), deterministic=True, **kwargs)
+        actions[xs] = np.asarray(a, dtype=np.int64).reshape(-1)
+    rows = env.moves[np.arange(n), actions]
     return Policy.from_json(json.dumps({
         "format": "ldgba-rl-policy", "version": 2,
         "product": json.loads(env.product.to_json()), "actions": [int(u) for u in rows],
@@ -240,7 +262,11 @@ class ExactCheckpoints(BaseCallback):
         super().__init__()
         self.env, self.every, self.target, self.say = env, every, target, say
         self.history: list[tuple[int, float, float, float]] = []
+        """``(steps, seconds since training started, p_exact, value)`` per checkpoint."""
         self._next = every
+        self._start = time.perf_counter()
+
+    def _on_training_start(self) -> None:
         self._start = time.perf_counter()
 
     def _on_step(self) -> bool:
