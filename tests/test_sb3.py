@@ -117,8 +117,6 @@ def test_ppo_runs_on_the_vec_env_and_its_greedy_policy_is_evaluated_exactly() ->
 
 def test_maskable_ppo_gets_the_masks_and_its_greedy_policy_respects_them() -> None:
     contrib = pytest.importorskip("sb3_contrib")
-    from ldgba_rl.sb3 import move_table
-
     env = ProductVecEnv(corridor_product(), num_envs=4, horizon=20, moves="free", seed=0)
     assert env.has_attr("action_masks")
     model = contrib.MaskablePPO("MlpPolicy", env, gamma=env.gamma, n_steps=16, batch_size=32,
