@@ -16,7 +16,7 @@ reward with the same discounts (γ = 0.99999 for non-accepting moves, γ_B = 0.9
 ones: Mungojerrie's defaults), a constant learning rate α = 0.1 (its default), exploration ε
 from 0.1 (its default) linearly down to 0 over the run (its ``--linear-explore-decay 0``: with
 a constant ε neither side's greedy policy reaches the frozen lake's goal within 20 000
-episodes), Q = 0 initially and every episode from the initial state. Our product is the
+episodes), Q = 0 initially (``--q-init``) and every episode from the initial state. Our product is the
 standard one by default (``--mode``): like Mungojerrie's, a move its automaton rejects leads
 to a rejecting sink, where the episode ends. (The relaxed product lets such a move through at
 a cost β·(1 − γ_B) instead; on the frozen lake, whose holes do not stop the walker, at β = 1
@@ -30,7 +30,9 @@ stamps, ours ``steps`` over ``seconds`` of report.json (the training loop alone)
 
 Quality: the exact satisfaction probability of each side's learned policy. Mungojerrie prints
 its own ("Probability for tol 0": the Markov chain of its greedy strategy, ties mixed, model
-checked); ours is ``p_exact`` of report.json's exact block (``--exact always``).
+checked; on larger models this check can take far longer than the learning, so it is stopped
+``--verify-limit`` seconds after the learning and its p is then missing); ours is ``p_exact``,
+the exact analysis of the greedy policy in our product (as in report.json's exact block).
 
 Each run is its own process; peak RSS is that process's own (``wait4``). Runs alternate
 (Mungojerrie, ours, Mungojerrie, ours, ...) and the table shows medians over the pairs.
@@ -43,6 +45,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -59,6 +62,8 @@ COMMIT = "16aac17f2146dad0fae204dbff962ef14ac8e0ff"
 """The commit of Mungojerrie's examples in benchmarks/manifest.toml."""
 LIBS = "-lboost_program_options -lboost_serialization -lboost_filesystem -lboost_system"
 GAMMA, GAMMA_B, ALPHA, EPSILON = 0.99999, 0.99, 0.1, 0.1
+Q_INIT = [0.0]
+"""Initial Q value of both sides (``--q-init``; Mungojerrie's ``--init-value``)."""
 
 
 @dataclass(frozen=True)
@@ -135,22 +140,35 @@ def find_mungojerrie(arg: str | None, build_dir: Path) -> Path:
 # ---------------------------------------------------------------- one run in its own process
 
 
-def run_child(cmd: list[str], cwd: Path) -> tuple[str, float, float, float]:
+def run_child(cmd: list[str], cwd: Path, marker: str | None = None,
+              limit: float | None = None) -> tuple[str, float, float, float, bool]:
     """Run `cmd`; its stdout, wall seconds, the peak RSS (MiB) and CPU seconds of that
-    process alone."""
+    process alone, and whether it was stopped: `limit` seconds after `marker` appeared in
+    its output (None: no limit)."""
     with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
         start = time.perf_counter()
         proc = subprocess.Popen(cmd, cwd=cwd, stdout=out, stderr=err, text=True)
-        _, status, usage = os.wait4(proc.pid, 0)
+        since, stopped = None, False
+        while True:
+            pid, status, usage = os.wait4(proc.pid, os.WNOHANG if limit else 0)
+            if pid:
+                break
+            time.sleep(0.2)
+            if since is None:
+                out.seek(0)
+                since = time.perf_counter() if (marker or "") in out.read() else None
+            elif time.perf_counter() - since > (limit or 0.0):
+                os.kill(proc.pid, signal.SIGKILL)  # not proc.kill(): it would reap the pid
+                stopped = True
         wall = time.perf_counter() - start
         proc.returncode = os.waitstatus_to_exitcode(status)
         out.seek(0)
         err.seek(0)
         stdout, stderr = out.read(), err.read()
-    if proc.returncode != 0:
+    if proc.returncode != 0 and not stopped:
         raise RuntimeError(f"{cmd[0]} exited with {proc.returncode}:\n{stdout[-2000:]}"
                            f"\n{stderr[-2000:]}")
-    return stdout, wall, usage.ru_maxrss / 1024, usage.ru_utime + usage.ru_stime
+    return stdout, wall, usage.ru_maxrss / 1024, usage.ru_utime + usage.ru_stime, stopped
 
 
 STAMP = re.compile(r"^@ ([0-9.eE+-]+) s: (.*)$", re.M)
@@ -165,24 +183,23 @@ def grab(pattern: str, text: str) -> str:
 
 
 def mungojerrie_run(binary: Path, case: Case, episodes: int, horizon: int, seed: int,
-                    work: Path) -> dict[str, Any]:
+                    limit: float, work: Path) -> dict[str, Any]:
     """One Mungojerrie Q-learning run: steps, learning seconds, peak RSS, its probability."""
     cmd = [str(binary), str(MODELS / case.model), "--parity", str(MODELS / case.hoa),
            "-l", "Q", "--reward-type", "multi-discount", "--ep-number", str(episodes),
            "--ep-length", str(horizon), "--learn-stats", "--discount", str(GAMMA),
            "--gammaB", str(GAMMA_B), "--alpha", str(ALPHA), "--explore", str(EPSILON),
            "--linear-explore-decay", "0",
-           "--init-value", "0", "--tolerance", "0", "--tolerance", "0.01",
-           "--seed", str(seed + 1)]
-    stdout, wall, rss, cpu = run_child(cmd, work)
+           "--init-value", str(Q_INIT[0]), "--tolerance", "0", "--seed", str(seed + 1)]
+    stdout, wall, rss, cpu, stopped = run_child(cmd, work, "learning complete", limit)
     stamps = STAMP.findall(stdout)
     # The last stamp before learning is the automaton's; then "learning complete".
     done = next(i for i, (_, what) in enumerate(stamps) if "learning complete" in what)
     seconds = float(stamps[done][0]) - float(stamps[done - 1][0])
     return {"steps": int(grab(r"^Number of steps: (\d+)", stdout)), "seconds": seconds,
             "wall": wall, "cpu": cpu, "peak_rss_mb": rss,
-            "p": float(grab(r"^Probability for tol 0 is: (\S+)", stdout)),
-            "p_tol_0.01": float(grab(r"^Probability for tol 0.01 is: (\S+)", stdout)),
+            "p": None if stopped else float(grab(r"^Probability for tol 0 is: (\S+)", stdout)),
+            "verification_stopped_after": limit if stopped else None,
             "model_states": int(grab(r"the environment has \d+ nodes, (\d+) of which", stdout))}
 
 
@@ -194,18 +211,18 @@ def ours_run(case: Case, episodes: int, horizon: int, seed: int, mode: str,
             "horizon": horizon, "seed": seed, "gamma": GAMMA, "gamma_b": GAMMA_B,
             "learning_rate": f"{{kind=\"constant\",value={ALPHA}}}",
             "exploration": f"{{kind=\"linear\",start={EPSILON},end=0.0,fraction=1.0}}",
-            "zero_cost_exploration": 0.0, "random_start": "false", "q_init": 0.0}
+            "zero_cost_exploration": 0.0, "random_start": "false", "q_init": Q_INIT[0]}
     cmd = [sys.executable, "-m", "ldgba_rl", "train", str(MODELS / case.model),
            "--formula", str(MODELS / case.hoa), "--out", str(folder), "--force",
            "--no-progress", "--exact", "never"]
     for key, value in sets.items():
         cmd += ["--set", f"{key}={value}"]
-    _, wall, rss, cpu = run_child(cmd, work)
+    _, wall, rss, cpu, _ = run_child(cmd, work)
     rep = json.loads((folder / "report.json").read_text())
     assert rep["reward_mode"] == "multi-discount", rep["reward_mode"]
     # p_exact apart (the same figure as report.json's exact block, without its optimum of the
     # discounted objective, which value iteration at γ = 0.99999 takes minutes to reach).
-    out, _, _, _ = run_child([sys.executable, __file__, "--evaluate", str(folder)], work)
+    out, _, _, _, _ = run_child([sys.executable, __file__, "--evaluate", str(folder)], work)
     shutil.rmtree(folder, ignore_errors=True)
     return {"steps": rep["steps"], "seconds": rep["seconds"], "wall": wall, "cpu": cpu,
             "peak_rss_mb": rss,
@@ -226,9 +243,15 @@ def evaluate_worker(folder: Path) -> dict[str, Any]:
 # ---------------------------------------------------------------- driver
 
 
-def median(runs: list[dict[str, Any]], key: str) -> float:
-    """The median of `key` over `runs`."""
-    return statistics.median(r[key] for r in runs)
+def median(runs: list[dict[str, Any]], key: str) -> float | None:
+    """The median of `key` over the `runs` that have it (None if none has)."""
+    values = [r[key] for r in runs if r[key] is not None]
+    return statistics.median(values) if values else None
+
+
+def probs(runs: list[dict[str, Any]]) -> str:
+    """Each run's probability, "—" where Mungojerrie's verification was stopped."""
+    return ", ".join("—" if r["p"] is None else f"{r['p']:.3f}" for r in runs)
 
 
 def rate(run: dict[str, Any]) -> float:
@@ -236,17 +259,17 @@ def rate(run: dict[str, Any]) -> float:
     return float(run["steps"] / run["seconds"])
 
 
-def compare(binary: Path, case: Case, pairs: int, quick: bool, mode: str,
+def compare(binary: Path, case: Case, pairs: int, quick: bool, mode: str, limit: float,
             work: Path) -> dict[str, Any]:
     """Alternate Mungojerrie and ours `pairs` times on `case`; every run and the medians."""
     episodes = case.quick_episodes if quick else case.episodes
     horizon = case.quick_horizon if quick else case.horizon
     mj, ours = [], []
     for k in range(pairs):
-        mj.append(mungojerrie_run(binary, case, episodes, horizon, k, work))
+        mj.append(mungojerrie_run(binary, case, episodes, horizon, k, limit, work))
         ours.append(ours_run(case, episodes, horizon, k, mode, work))
         print(f"  {case.name} pair {k + 1}: Mungojerrie {rate(mj[-1]):,.0f} steps/s "
-              f"p={mj[-1]['p']:.4f}; ours {rate(ours[-1]):,.0f} steps/s p={ours[-1]['p']:.4f}",
+              f"p={probs(mj[-1:])}; ours {rate(ours[-1]):,.0f} steps/s p={probs(ours[-1:])}",
               file=sys.stderr, flush=True)
     for r in mj + ours:
         r["steps_per_second"] = rate(r)
@@ -271,7 +294,8 @@ def compare(binary: Path, case: Case, pairs: int, quick: bool, mode: str,
 def table(rows: list[dict[str, Any]]) -> str:
     """The Markdown table of the medians."""
     head = ("model", "states", "episodes × L", "MJ steps/s", "ours steps/s", "ratio",
-            "ratios of the pairs", "MJ peak MiB", "ours peak MiB", "MJ p", "ours p_exact")
+            "ratios of the pairs", "MJ peak MiB", "ours peak MiB", "MJ p (pairs)",
+            "ours p_exact (pairs)")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         m = r["median"]
@@ -280,7 +304,7 @@ def table(rows: list[dict[str, Any]]) -> str:
             f"{m['mungojerrie_steps_per_second']:,.0f}", f"{m['ours_steps_per_second']:,.0f}",
             f"**{m['ratio']:.0f}×**", ", ".join(f"{x:.0f}" for x in r["ratios"]),
             f"{m['mungojerrie_peak_rss_mb']:.1f}", f"{m['ours_peak_rss_mb']:.1f}",
-            f"{m['mungojerrie_p']:.4f}", f"{m['ours_p']:.4f}")) + " |")
+            probs(r["mungojerrie"]), probs(r["ours"]))) + " |")
     return "\n".join(lines)
 
 
@@ -305,6 +329,11 @@ def main() -> None:
     parser.add_argument("--mode", default="standard", choices=("standard", "relaxed"),
                         help="our product (default standard: like Mungojerrie's, a move "
                         "the automaton rejects ends in a sink; relaxed: it costs β instead)")
+    parser.add_argument("--verify-limit", type=float, default=180.0, metavar="S",
+                        help="stop Mungojerrie's check of its learned strategy S seconds after "
+                        "its learning (its p is then missing; default 180)")
+    parser.add_argument("--q-init", type=float, default=0.0, metavar="Q",
+                        help="initial Q value of both sides (default 0, Mungojerrie's default)")
     parser.add_argument("--json", type=Path, metavar="OUT", help="write every run here")
     parser.add_argument("--evaluate", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -320,6 +349,7 @@ def main() -> None:
     unknown = [n for n in names if n not in CASES]
     if unknown:
         parser.error(f"unknown size(s) {', '.join(unknown)}; choose among {', '.join(CASES)}")
+    Q_INIT[0] = args.q_init
     binary = find_mungojerrie(args.mungojerrie, args.build_dir)
     load_before = os.getloadavg()
     print(f"load average before: {load_before[0]:.2f} on {os.cpu_count()} cores", file=sys.stderr)
@@ -327,12 +357,13 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for name in names:
             rows.append(compare(binary, CASES[name], args.pairs, args.quick, args.mode,
-                                Path(tmp)))
+                                args.verify_limit, Path(tmp)))
     load_after = os.getloadavg()
     print(table(rows))
     print(f"load average before {load_before[0]:.2f}, after {load_after[0]:.2f}")
     if args.json:
         args.json.write_text(json.dumps({"quick": args.quick, "pairs": args.pairs,
+                                         "q_init": args.q_init, "mode": args.mode,
                                          "load_before": load_before[0],
                                          "load_after": load_after[0], "rows": rows},
                                         indent=2) + "\n")
