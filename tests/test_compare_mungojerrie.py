@@ -47,10 +47,10 @@ def test_quick_mode_on_the_frozen_lake(tmp_path: Path) -> None:
     (row,) = data["rows"]
     assert row["model"] == "frozenLarge.prism" and row["model_states"] == 64
     (mj,), (ours,) = row["mungojerrie"], row["ours"]
-    # Mungojerrie's episodes stop at its trap, ours never: at most, and exactly, E × L steps.
-    assert 0 < mj["steps"] <= row["episodes"] * row["horizon"]
-    assert ours["steps"] == row["episodes"] * row["horizon"]
+    # Both products end an episode in the automaton's trap (ours: the standard product's sink).
+    assert row["mode"] == "standard"
     for side in (mj, ours):
+        assert 0 < side["steps"] <= row["episodes"] * row["horizon"]
         assert side["seconds"] > 0 and side["peak_rss_mb"] > 1
         assert 0.0 <= side["p"] <= 1.0
     assert ours["max_p_phi"] == pytest.approx(1.0)
