@@ -17,8 +17,8 @@ ones: Mungojerrie's defaults), a constant learning rate α = 0.1 (its default), 
 from 0.1 (its default) linearly down to 0 over the run (its ``--linear-explore-decay 0``: with
 a constant ε neither side's greedy policy reaches the frozen lake's goal within 20 000
 episodes), Q = 0 initially (``--q-init``) and every episode from the initial state. Our
-product is the standard one by default (``--mode``): like Mungojerrie's, a move its automaton rejects leads
-to a rejecting sink, where the episode ends. (The relaxed product lets such a move through at
+product is the standard one by default (``--mode``): like Mungojerrie's, a move its
+automaton rejects leads to a rejecting sink, where the episode ends. (The relaxed product lets such a move through at
 a cost β·(1 − γ_B) instead; on the frozen lake, whose holes do not stop the walker, at β = 1
 that buys a shorter walk to the goal through the holes, and ``p_exact`` stays 0.)
 Mungojerrie runs ``-l Q --reward-type multi-discount --learn-stats``; ours ``ldgba-rl train``
