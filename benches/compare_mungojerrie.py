@@ -11,23 +11,22 @@ benchmark manifest records. The build needs Debian's bison, flex, autoconf, auto
 libtool and libboost-{program-options,serialization,filesystem,system}-dev.
 
 Both learners get the same model file and the same HOA automaton from Mungojerrie's examples
-(benchmarks/models/mungojerrie/), the same episodes × episode length, the multi-discount
-reward with the same discounts (γ = 0.99999 for non-accepting moves, γ_B = 0.99 for accepting
-ones: Mungojerrie's defaults), a constant learning rate α = 0.1 (its default), exploration ε
-from 0.1 (its default) linearly down to 0 over the run (its ``--linear-explore-decay 0``: with
-a constant ε neither side's greedy policy reaches the frozen lake's goal within 20 000
-episodes), Q = 0 initially (``--q-init``) and every episode from the initial state. Our
-product is the standard one by default (``--mode``): like Mungojerrie's, a move its
-automaton rejects leads to a rejecting sink, where the episode ends. (The relaxed product lets such a move through at
-a cost β·(1 − γ_B) instead; on the frozen lake, whose holes do not stop the walker, at β = 1
-that buys a shorter walk to the goal through the holes, and ``p_exact`` stays 0.)
-Mungojerrie runs ``-l Q --reward-type multi-discount --learn-stats``; ours ``ldgba-rl train``
-with ``--set reward="multi-discount"`` and the rest spelled out as ``--set``, so neither side
-depends on a default. Episodes end early when the automaton enters its trap (Mungojerrie)
-or the standard product's sink (ours), so each side's steps/s counts the steps it really
-took: Mungojerrie's
-``Number of steps`` over the time between its "automaton built" and "learning complete"
-stamps, ours ``steps`` over ``seconds`` of report.json (the training loop alone).
+(benchmarks/models/mungojerrie/), the same episodes × episode length, the multi-discount reward
+with the same discounts (γ = 0.99999 for non-accepting moves, γ_B = 0.99 for accepting ones:
+Mungojerrie's defaults), a constant learning rate α = 0.1 (its default), exploration ε from 0.1
+(its default) linearly down to 0 over the run (its ``--linear-explore-decay 0``: with a
+constant ε neither side's greedy policy reaches the frozen lake's goal within 20 000 episodes),
+Q = 0 initially (``--q-init``) and every episode from the initial state. Our product is the
+standard one by default (``--mode``): like Mungojerrie's, a move its automaton rejects leads to
+a rejecting sink, where the episode ends. (The relaxed product lets such a move through at a
+cost β·(1 − γ_B) instead; on the frozen lake, whose holes do not stop the walker, at β = 1 that
+buys a shorter walk to the goal through the holes, and ``p_exact`` stays 0.) Mungojerrie runs
+``-l Q --reward-type multi-discount --learn-stats``; ours ``ldgba-rl train`` with ``--set
+reward="multi-discount"`` and the rest spelled out as ``--set``, so neither side depends on a
+default. Episodes end early when the automaton enters its trap (Mungojerrie) or the standard
+product's sink (ours), so each side's steps/s counts the steps it really took: Mungojerrie's
+``Number of steps`` over the time between its "automaton built" and "learning complete" stamps,
+ours ``steps`` over ``seconds`` of report.json (the training loop alone).
 
 Quality: the exact satisfaction probability of each side's learned policy. Mungojerrie prints
 its own ("Probability for tol 0": the Markov chain of its greedy strategy, ties mixed, model
