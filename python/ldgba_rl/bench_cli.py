@@ -78,9 +78,11 @@ def peak_rss_mb() -> float:
 
 
 def bench_product(size: int, slip: float) -> RelaxedProduct:
-    """The benchmark's relaxed product: the grid, its task and β = ``BENCH_BETA``."""
+    """The benchmark's relaxed product: the grid, its task and β = ``BENCH_BETA``, with the
+    one-table multi-discount reward (the family LCRL and Mungojerrie learn, docs/performance.md)."""
     aut = Automaton.from_ltl(LCRL_BENCH_TASK)
-    return RelaxedProduct(lcrl_bench_grid(size, slip), aut, beta=BENCH_BETA)
+    grid = lcrl_bench_grid(size, slip)
+    return RelaxedProduct(grid, aut, beta=BENCH_BETA, reward="multi-discount")
 
 
 def bench_lcrl_grid(
