@@ -64,7 +64,7 @@ def test_evaluate_of_case1_optimum_and_learned_policy() -> None:
 
 
 def test_compare_optimum_by_policy_and_by_q() -> None:
-    product = corridor_product()
+    product = corridor_product(reward="multi-discount")
     trainer = L.Trainer(product, episodes=300, horizon=40, seed=3)
     trainer.run(300)
     by_q = L.compare_optimum(product, q=trainer.q)
@@ -211,6 +211,16 @@ def test_train_report_has_exact_block_and_evaluate_agrees(
                  "--no-progress", "--exact", "never"]) == 0
     report = json.loads((tmp_path / "r2" / "report.json").read_text(encoding="utf-8"))
     assert report["exact"] is None
+
+
+def test_a_lexicographic_product_compares_policies_not_one_table() -> None:
+    product = corridor_product()
+    trainer = L.Trainer(product, episodes=50, horizon=20, seed=3)
+    trainer.run(50)
+    with pytest.raises(L.AnalysisError, match="reads two Q-tables"):
+        L.compare_optimum(product, q=trainer.q)
+    c = L.compare_optimum(product, policy=L.optimal_policy(product))
+    assert c["gap"] == pytest.approx(0.0, abs=1e-6) and c["fraction_optimal_actions"] == 1.0
 
 
 @pytest.mark.parametrize("reward", ["multi-discount", "paper"])

@@ -83,4 +83,6 @@ def test_learning_on_a_converted_automaton_reaches_the_optimum(case: str) -> Non
         trainer.run(20_000)
         policy = trainer.greedy_policy()
         assert L.evaluate(product, policy).p_exact == pytest.approx(max_p, abs=1e-6), seed
-        assert L.compare_optimum(product, policy=policy)["gap"] <= 1e-6, seed
+        # The default objective's first stage is max Pr(φ) itself.
+        c = L.compare_optimum(product, policy=policy)
+        assert c["optimal_sat_value"] == pytest.approx(max_p, abs=1e-9), seed

@@ -22,7 +22,7 @@ def test_case1_sizes(case1: RelaxedProduct) -> None:
     assert case1.num_states == (200 + 16) * 1 * 7
     assert case1.num_pairs > case1.num_states
     assert (case1.mode, case1.reward, case1.beta, case1.gamma, case1.gamma_b, case1.r_acc) == (
-        "relaxed", "multi-discount", 1.0, 0.999, 0.9, 10.0)
+        "relaxed", "lexicographic", 1.0, 0.999, 0.9, 10.0)
     assert case1.mdp.num_states == 200
     assert case1.automaton.num_acceptance_sets == 3
 

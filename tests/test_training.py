@@ -45,7 +45,7 @@ def test_result_fields() -> None:
     assert r.config["seed"] == 3 and r.config["episodes"] == 300
     assert r.config["exploration"] == DEFAULT_EXPLORATION
     assert r.config["learning_rate"] == DEFAULT_LEARNING_RATE
-    assert r.config["reward"] == "multi-discount" and r.config["beta"] == 1.0
+    assert r.config["reward"] == "lexicographic" and r.config["beta"] == 1.0
     assert r.policy.actions.shape == (p.num_states,)
 
 

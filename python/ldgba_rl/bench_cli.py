@@ -5,7 +5,7 @@ with ``--counterfactual`` also ``"updates"`` and ``"updates_per_second"``.
 ``--threads T`` trains T independent seeds (``seed`` … ``seed + T - 1``) at once, so the
 figure is the total throughput of T runs; ``seconds`` is the wall time of the training loop
 only (building the grid, the automaton and the product is not timed). The product uses
-β = :data:`BENCH_BETA` and otherwise the default reward and schedules.
+β = :data:`BENCH_BETA`, the multi-discount reward and otherwise the default schedules.
 """
 
 from __future__ import annotations
