@@ -237,6 +237,20 @@ class MDP:
     ) -> MDP:
         """Read Storm's DRN (MDP or DTMC) from a path or the text (a str with a line break)."""
     @staticmethod
+    def from_arrays(
+        state_choices: npt.NDArray[np.uint64],
+        choice_branches: npt.NDArray[np.uint64],
+        targets: npt.NDArray[np.uint64],
+        probs: npt.NDArray[np.float64],
+        choice_actions: npt.NDArray[np.uint32] | None,
+        action_strings: Sequence[str],
+        labels: Sequence[tuple[str, npt.NDArray[np.uint64]]],
+        variables: Sequence[tuple[str, bool, npt.NDArray[np.int64]]],
+        keep_labels: Sequence[str] | None = None,
+        declared_labels: Sequence[str] | None = None,
+    ) -> MDP:
+        """Build an MDP from a model's arrays (Storm's sparse matrix, labels, valuations)."""
+    @staticmethod
     def from_explicit(
         tra: str | os.PathLike[str],
         lab: str | os.PathLike[str],

@@ -1,6 +1,8 @@
 """Model files in, whatever their format: our JSON, Storm's DRN and PRISM's explicit files
 (read natively by the core), and the PRISM language and JANI (built by Storm through
-``stormpy``, the optional extra ``prism``, then handed to the core as one DRN file).
+``stormpy``, the optional extra ``prism``, then handed to the core as arrays read from Storm's
+binary UMB export; as one DRN file where that export holds something the array reader does not
+decode).
 
 :func:`load_model` chooses the reader by the file's extension; :func:`save_model` writes the
 formats ``convert`` offers. Every failure is an :class:`~ldgba_rl.MdpError` whose message
@@ -236,7 +238,7 @@ def _builder_options(storm: Any) -> Any:
 
 
 def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str] | None) -> MDP:
-    """Build the explicit model with Storm, export it as DRN, read that with the core."""
+    """Build the explicit model with Storm and hand it to the core as arrays."""
     storm = _stormpy()
     model = _parse(storm, path, fmt)
     kind = _type_name(model.model_type)
@@ -259,15 +261,156 @@ def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str]
     names = set(built.labeling.get_labels())
     declared = [n for n in ("init", "deadlock") if n in names]
     declared += sorted(names - {"init", "deadlock"})
+    with tempfile.TemporaryDirectory(prefix="ldgba-rl-") as tmp:
+        arrays = _umb_arrays(storm, built, declared, os.path.join(tmp, "model.umb"))
+        if arrays is None:
+            return _through_drn(storm, path, built, labels, declared, tmp)
+        try:
+            return MDP.from_arrays(*arrays, keep_labels=labels, declared_labels=declared)
+        except MdpError as e:
+            raise MdpError(f"{path} (as Storm built it): {e}") from None
+
+
+def _through_drn(storm: Any, path: Path, built: Any, labels: list[str] | None,
+                 declared: list[str], tmp: str) -> MDP:
+    """Storm's DRN export of ``built``, read by the core (models UMB cannot carry)."""
     options = storm.io.DirectEncodingExporterOptions()
     options.allow_placeholders = False
-    with tempfile.TemporaryDirectory(prefix="ldgba-rl-") as tmp:
-        drn = os.path.join(tmp, "model.drn")
-        storm.io.export_to_drn(built, drn, options=options)
-        try:
-            return MDP.from_drn(drn, labels=labels, declared_labels=declared)
-        except MdpError as e:
-            raise MdpError(f"{path} (through Storm's DRN): {e}") from None
+    drn = os.path.join(tmp, "model.drn")
+    storm.io.export_to_drn(built, drn, options=options)
+    try:
+        return MDP.from_drn(drn, labels=labels, declared_labels=declared)
+    except MdpError as e:
+        raise MdpError(f"{path} (through Storm's DRN): {e}") from None
+
+
+_Arrays = tuple[Any, Any, Any, Any, Any, list[str], list[Any], list[Any]]
+
+
+def _umb_arrays(storm: Any, built: Any, declared: list[str], file: str) -> _Arrays | None:
+    """The arguments of ``MDP.from_arrays`` from Storm's binary UMB export of ``built`` (bulk
+    arrays, no loop per state or transition in Python), or ``None`` where the export holds
+    something this reader does not decode (then the caller goes through DRN)."""
+    import json
+    import tarfile
+
+    import numpy as np
+
+    st = storm.developer.storage
+    options = st.UmbExportOptions()
+    options.allow_choice_labeling_as_actions = True
+    options.compression = st.CompressionMode.NO_COMPRESSION
+    try:
+        with _quiet(storm):
+            st.to_archive(st.sparse_model_to_umb(built, options), file, options)
+    except Exception:
+        return None
+    with tarfile.open(file) as tar:
+        members = {m.name: m for m in tar.getmembers() if m.isfile()}
+
+        def array(name: str, dtype: Any) -> Any:
+            f = tar.extractfile(members[name]) if name in members else None
+            return None if f is None else np.frombuffer(f.read(), dtype=dtype)
+
+        f = tar.extractfile(members["index.json"])
+        if f is None:
+            return None
+        index = json.load(f)
+        system = index.get("transition-system", {})
+        if system.get("branch-probability-type") != {"size": 64, "type": "double"}:
+            return None
+        n = int(system["#states"])
+        state_choices = array("state-to-choices.bin", np.uint64)
+        if state_choices is None:  # a DTMC: one choice per state
+            state_choices = np.arange(n + 1, dtype=np.uint64)
+        branches = array("choice-to-branches.bin", np.uint64)
+        targets = array("branch-to-target.bin", np.uint64)
+        probs = array("branch-to-probability.bin", np.float64)
+        if branches is None or targets is None or probs is None:
+            return None
+        choice_actions, strings = _umb_actions(array)
+        label_bits = _umb_labels(array, index, n, declared)
+        variables = _umb_valuations(array, index, n)
+        if label_bits is None or variables is None:
+            return None
+    return (state_choices, branches, targets, probs, choice_actions, strings, label_bits,
+            variables)
+
+
+def _umb_actions(array: Any) -> tuple[Any, list[str]]:
+    """Per choice an index into the action names (``None``: no choice labels); the empty
+    name is an unlabeled choice."""
+    import numpy as np
+
+    values = array("actions/choices/values.bin", np.uint32)
+    if values is None:
+        return None, []
+    offsets = array("actions/choices/string-mapping.bin", np.uint64)
+    text = array("actions/choices/strings.bin", np.uint8)
+    raw = bytes(text) if text is not None else b""
+    strings = [raw[int(a):int(b)].decode("utf-8") for a, b in zip(offsets[:-1], offsets[1:])]
+    return values, strings
+
+
+def _umb_labels(array: Any, index: dict[str, Any], n: int,
+                declared: list[str]) -> list[tuple[str, Any]] | None:
+    """Each label's states as 64-bit words; ``init`` from the initial-state bit set."""
+    import numpy as np
+
+    words = (n + 63) // 64
+    aps = index.get("annotations", {}).get("aps", {})
+    by_alias = {str(v.get("alias", k)): k for k, v in aps.items()}
+    out = []
+    for name in declared:
+        if name == "init":
+            bits = array("state-is-initial.bin", np.uint64)
+        elif name in by_alias:
+            bits = array(f"annotations/aps/{by_alias[name]}/states/values.bin", np.uint64)
+        else:
+            return None
+        if bits is None or bits.size < words:
+            return None
+        out.append((name, bits))
+    return out
+
+
+def _umb_valuations(array: Any, index: dict[str, Any], n: int) -> list[Any] | None:
+    """The state variables as ``(name, boolean, values)``: each state's valuation is a
+    fixed-width little-endian bit record, one field per variable, stored minus its
+    ``offset``."""
+    import numpy as np
+
+    states = index.get("valuations", {}).get("states")
+    if states is None:
+        return []
+    classes = states.get("classes", [])
+    if len(classes) != 1:
+        return None
+    fields, width = [], 0
+    for v in classes[0]["variables"]:
+        if "padding" in v:
+            width += int(v["padding"])
+            continue
+        kind, size = v["type"]["type"], int(v["type"]["size"])
+        if kind not in ("bool", "uint", "int") or size > 62:
+            return None
+        fields.append((str(v["name"]), kind, size, width, int(v.get("offset", 0))))
+        width += size
+    if width % 8:
+        return None
+    raw = array("valuations/states/valuations.bin", np.uint8)
+    if raw is None or raw.size != n * width // 8:
+        return None
+    bits = np.unpackbits(raw.reshape(n, width // 8), axis=1, bitorder="little")
+    out = []
+    for name, kind, size, start, offset in fields:
+        weights = np.left_shift(np.int64(1), np.arange(size, dtype=np.int64))
+        value = bits[:, start:start + size].astype(np.int64) @ weights
+        if kind == "int":  # two's complement
+            value = np.where(value >= 1 << (size - 1), value - (1 << size), value)
+        value += offset
+        out.append((name, kind == "bool", np.ascontiguousarray(value, dtype=np.int64)))
+    return out
 
 
 def save_model(mdp: MDP, to: Literal["json", "drn", "prism"]) -> tuple[str, dict[str, Any]]:

@@ -1,6 +1,7 @@
 //! `MDP`: a probabilistic labeled MDP built from JSON, an ASCII grid map or a region graph.
 
 use ldgba_core::mdp::{self, GridMap, Mdp};
+use numpy::PyReadonlyArray1;
 use pyo3::exceptions::{PyIndexError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyTuple};
@@ -162,6 +163,54 @@ impl PyMdp {
         Ok(PyMdp {
             inner: model_files::drn(py, &src, opts)?,
         })
+    }
+
+    /// Build an MDP from a model's arrays (Storm's sparse matrix with row groups, choice
+    /// labels, label bit sets, state variables; see `ldgba_rl.models` and docs/models.md);
+    /// the same model as `from_drn` on Storm's DRN export of it. Raises `MdpError`.
+    #[staticmethod]
+    #[pyo3(signature = (state_choices, choice_branches, targets, probs, choice_actions,
+                        action_strings, labels, variables, keep_labels=None,
+                        declared_labels=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_arrays(
+        py: Python<'_>,
+        state_choices: PyReadonlyArray1<'_, u64>,
+        choice_branches: PyReadonlyArray1<'_, u64>,
+        targets: PyReadonlyArray1<'_, u64>,
+        probs: PyReadonlyArray1<'_, f64>,
+        choice_actions: Option<PyReadonlyArray1<'_, u32>>,
+        action_strings: Vec<String>,
+        labels: Vec<(String, PyReadonlyArray1<'_, u64>)>,
+        variables: Vec<(String, bool, PyReadonlyArray1<'_, i64>)>,
+        keep_labels: Option<Vec<String>>,
+        declared_labels: Option<Vec<String>>,
+    ) -> PyResult<Self> {
+        let model = mdp::SparseModel {
+            state_choices: state_choices.as_array().to_vec(),
+            choice_branches: choice_branches.as_array().to_vec(),
+            targets: targets.as_array().to_vec(),
+            probs: probs.as_array().to_vec(),
+            choice_actions: choice_actions.map(|a| a.as_array().to_vec()),
+            action_strings,
+            labels: labels
+                .into_iter()
+                .map(|(name, bits)| (name, bits.as_array().to_vec()))
+                .collect(),
+            variables: variables
+                .into_iter()
+                .map(|(name, boolean, values)| mdp::Variable {
+                    name,
+                    boolean,
+                    values: values.as_array().to_vec(),
+                })
+                .collect(),
+        };
+        let opts = model_files::options(keep_labels, declared_labels);
+        let inner = core_call(py, "MDP.from_arrays", move || {
+            mdp::read_arrays(&model, &opts)
+        })?;
+        Ok(PyMdp { inner })
     }
 
     /// Read PRISM's explicit `.tra`, `.lab` and optional `.sta` files (paths or texts).

@@ -18,6 +18,6 @@ pub use benchmarks::{lcrl_bench_grid, paper_case1, LCRL_BENCH_TASK, PAPER_CASE1_
 pub use error::{MdpError, MAX_APS, MAX_STATES, MAX_UNCERTAIN_APS, SUM_TOLERANCE};
 pub use grid_map::GridMap;
 pub use grid_world::{csrl_grid, slippery_lcrl, unicycle};
-pub use io::{read_drn, read_explicit, Export, ReadOptions};
+pub use io::{read_arrays, read_drn, read_explicit, Export, ReadOptions, SparseModel, Variable};
 pub use model::{Choice, Mdp, Transition};
 pub use office::{office_case, region_graph};
