@@ -60,13 +60,17 @@ pub fn start_states(p: &Product, random_start: bool) -> Vec<u32> {
     out
 }
 
-/// Pairs of a product in compressed rows: Q(x, u) = `base` + Σ `weight` · V(`next`), where
-/// `base` = Σ p·r and `weight` = p·γ_move, so a sweep reads 12 bytes per outcome.
+/// Pairs of a product in compressed rows: Q(x, u) = `base` + `stay` · V(x) + Σ `weight` ·
+/// V(`next`), where `base` = Σ p·r, `weight` = p·γ_move over the other successors and `stay`
+/// the same for x itself, so a sweep reads 12 bytes per outcome. The self-loop apart lets a
+/// sweep solve it exactly (see [`Sparse::settle`]): an accepting sink that loops with
+/// discount γ would otherwise take log(tol)/log(γ) sweeps alone.
 #[derive(Default)]
 struct Sparse {
     state: Vec<u32>,
     q_index: Vec<usize>,
     base: Vec<f64>,
+    stay: Vec<f64>,
     start: Vec<usize>,
     weight: Vec<f64>,
     next: Vec<u32>,
@@ -81,10 +85,16 @@ impl Sparse {
         self.q_index.push(qi);
         self.base
             .push(outs.iter().map(|(pr, st)| pr * st.reward).sum());
+        let mut stay = 0.0;
         for (pr, st) in outs {
-            self.weight.push(pr * st.discount);
-            self.next.push(st.next);
+            if st.next == x {
+                stay += pr * st.discount;
+            } else {
+                self.weight.push(pr * st.discount);
+                self.next.push(st.next);
+            }
         }
+        self.stay.push(stay);
         self.start.push(self.next.len());
     }
 
@@ -92,6 +102,7 @@ impl Sparse {
         self.state.len()
     }
 
+    /// Q of row `i` without its self-loop term.
     fn q(&self, i: usize, values: &[f64]) -> f64 {
         let (a, b) = (self.start[i], self.start[i + 1]);
         let mut v = self.base[i];
@@ -99,6 +110,28 @@ impl Sparse {
             v += w * values[*nx as usize];
         }
         v
+    }
+
+    /// The value of a state whose rows, without their self-loops, are worth `c_i`, with the
+    /// other states' values fixed: the fixed point of V = max_i (c_i + stay_i · V), which is
+    /// max_i c_i / (1 − stay_i) when every stay_i < 1 (each line crosses the diagonal once,
+    /// and the maximum of increasing lines with slopes below 1 crosses it at the largest
+    /// crossing). A row that stays with weight 1 (no discount, no exit) keeps the plain
+    /// Gauss–Seidel update from the current value `old`.
+    fn settle(&self, rows: std::ops::Range<usize>, c: &[f64], old: f64) -> f64 {
+        let mut best = f64::NEG_INFINITY;
+        for (i, &ci) in rows.zip(c) {
+            let stay = self.stay[i];
+            let v = if stay == 0.0 {
+                ci
+            } else if stay < 1.0 - 1e-12 {
+                ci / (1.0 - stay)
+            } else {
+                ci + stay * old
+            };
+            best = best.max(v);
+        }
+        best
     }
 }
 
@@ -124,20 +157,24 @@ pub fn value_iteration(p: &Product, starts: &[u32], tol: f64, max_sweeps: usize)
     let mut q = vec![0.0f64; p.num_pairs()];
     let mut sweeps = 0;
     let mut residual = f64::INFINITY;
+    let mut c: Vec<f64> = Vec::new();
     while sweeps < max_sweeps && residual > tol {
         residual = 0.0;
         let mut i = 0;
         while i < model.len() {
             let x = model.state[i];
-            let mut best = f64::NEG_INFINITY;
+            let first = i;
+            c.clear();
             while i < model.len() && model.state[i] == x {
-                let v = model.q(i, &values);
-                q[model.q_index[i]] = v;
-                best = best.max(v);
+                c.push(model.q(i, &values));
                 i += 1;
             }
-            let d = (best - values[x as usize]).abs();
-            residual = residual.max(d);
+            let old = values[x as usize];
+            let best = model.settle(first..i, &c, old);
+            for (k, &ck) in c.iter().enumerate() {
+                q[model.q_index[first + k]] = ck + model.stay[first + k] * best;
+            }
+            residual = residual.max((best - old).abs());
             values[x as usize] = best;
         }
         sweeps += 1;
@@ -186,7 +223,7 @@ pub fn policy_value(
         let mut res = 0.0f64;
         for i in 0..model.len() {
             let x = model.state[i] as usize;
-            let nv = model.q(i, &v);
+            let nv = model.settle(i..i + 1, &[model.q(i, &v)], v[x]);
             res = res.max((nv - v[x]).abs());
             v[x] = nv;
         }
@@ -195,4 +232,43 @@ pub fn policy_value(
         }
     }
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Sparse;
+
+    /// Solving a state's self-loops at once gives the fixed point the plain Gauss–Seidel
+    /// update V ← max_i (c_i + stay_i · V) converges to.
+    #[test]
+    fn settle_is_the_fixed_point_of_the_plain_update() {
+        let cases: [(&[f64], &[f64]); 4] = [
+            (&[0.3, 0.1], &[0.9, 0.99]),
+            (&[0.0, 0.5], &[0.0, 0.5]),
+            (&[1.0, 0.2, 0.7], &[0.5, 0.95, 0.0]),
+            (&[-0.5, -0.1], &[0.8, 0.3]),
+        ];
+        for (c, stay) in cases {
+            let model = Sparse {
+                stay: stay.to_vec(),
+                ..Sparse::default()
+            };
+            let solved = model.settle(0..c.len(), c, 0.0);
+            let mut v = 0.0f64;
+            for _ in 0..100_000 {
+                v = c
+                    .iter()
+                    .zip(stay)
+                    .map(|(ci, s)| ci + s * v)
+                    .fold(f64::NEG_INFINITY, f64::max);
+            }
+            assert!((solved - v).abs() < 1e-9, "{c:?} {stay:?}: {solved} vs {v}");
+        }
+        // A row with weight 1 on itself keeps the plain update.
+        let model = Sparse {
+            stay: vec![1.0],
+            ..Sparse::default()
+        };
+        assert_eq!(model.settle(0..1, &[0.0], 0.25), 0.25);
+    }
 }
