@@ -308,6 +308,8 @@ class MDP:
     @property
     def state_names(self) -> list[str]:
         """One name per state."""
+    def state_name(self, state: int) -> str:
+        """The name of one state (without building the list of every name)."""
     @property
     def action_names(self) -> list[str]:
         """The action alphabet."""

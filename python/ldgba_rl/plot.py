@@ -265,7 +265,7 @@ def trajectory_kind(mdp: MDP) -> str:
     if mdp.num_states <= REGION_PLOT_LIMIT:
         return "grid" if grid_cells(mdp) is not None else "regions"
     # A large model's state names are read only when it might be a grid (first name).
-    if _GRID_NAME.match(mdp.state_names[0]) and grid_cells(mdp) is not None:
+    if _GRID_NAME.match(mdp.state_name(0)) and grid_cells(mdp) is not None:
         return "grid"
     return "visits"
 
@@ -293,7 +293,6 @@ def plot_visits(
             order[s] = len(order)
     other = len(order)
     ys = np.array([order.get(s, other) for s in seq], dtype=np.float64)
-    names = mdp.state_names
     colours = _colours(mdp.aps)
     fig = _figure(figsize=(10, max(3.0, 0.22 * (len(order) + 1) + 1.5)), layout="constrained")
     ax = fig.subplots()
@@ -304,7 +303,7 @@ def plot_visits(
         aps = [a for a in probs if a != "init"]
         point_colours.append(colours[max(aps, key=lambda a: probs[a])] if aps else (0.3, 0.3, 0.3, 1))
     ax.scatter(np.arange(n), ys, c=point_colours, s=14, zorder=2)
-    rows = [names[s] for s in order] + (["other"] if len(counts) > len(order) else [])
+    rows = [mdp.state_name(s) for s in order] + (["other"] if len(counts) > len(order) else [])
     ax.set_yticks(np.arange(len(rows)), [r if len(r) <= 40 else r[:37] + "..." for r in rows],
                   fontsize=6 if len(rows) > 20 else 8)
     ax.set_ylim(len(rows) - 0.5, -0.5)
@@ -325,12 +324,13 @@ def plot_visits(
 
 def plot_trajectory(
     policy: Policy, rollout: Mapping[str, np.ndarray], path: str | Path | None = None,
-    **kwargs: Any,
+    *, mdp: MDP | None = None, **kwargs: Any,
 ) -> Any:
     """The rollout on its MDP, as :func:`trajectory_kind` says: :func:`plot_grid` for grids,
     :func:`plot_regions` for small generic models, :func:`plot_visits` for the others; saved
-    to `path` unless None; returns the figure."""
-    mdp = policy.product.mdp
+    to `path` unless None; returns the figure. `mdp` is the policy's MDP if the caller has
+    it already (``policy.product.mdp`` copies the model, seconds at 10⁶ states)."""
+    mdp = policy.product.mdp if mdp is None else mdp
     kind = trajectory_kind(mdp)
     if kind == "grid":
         return plot_grid(mdp, path, rollout, **kwargs)

@@ -179,14 +179,16 @@ def plot_files(folder: Path, name: str, result: TrainResult, rollout: dict[str, 
     if not plot.available():
         why = "matplotlib is not installed (pip install matplotlib)"
         return [f"plots skipped: {why}"], {"skipped": why}
-    kind = plot.trajectory_kind(result.policy.product.mdp)
+    mdp = result.policy.product.mdp  # a copy of the model: taken once
+    kind = plot.trajectory_kind(mdp)
     traj, curves = folder / "trajectory.png", folder / "learning_curves.png"
-    plot.plot_trajectory(result.policy, rollout, traj, title=f"{name}: greedy trajectory")
+    plot.plot_trajectory(result.policy, rollout, traj, mdp=mdp,
+                         title=f"{name}: greedy trajectory")
     plot.plot_learning_curves(result.stats, curves, title=f"{name}: learning curves")
     lines = [f"plots: {traj}, {curves}"]
     if kind == "visits":
         lines.append(f"plots: the trajectory shows the states the greedy rollout visits (at most "
                      f"{plot.VISIT_CAP}), not the model's "
-                     f"{result.policy.product.mdp.num_states} states")
+                     f"{mdp.num_states} states")
     info = {"trajectory": traj.name, "trajectory_kind": kind, "learning_curves": curves.name}
     return lines, info

@@ -371,6 +371,12 @@ impl PyMdp {
         self.inner.state_names.clone()
     }
 
+    /// The name of one state (without building the list of every name).
+    fn state_name(&self, state: i64) -> PyResult<String> {
+        let s = self.state(state)?;
+        Ok(self.inner.state_display(s))
+    }
+
     /// The action alphabet.
     #[getter]
     fn action_names(&self) -> Vec<String> {
