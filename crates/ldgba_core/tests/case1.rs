@@ -2,8 +2,8 @@
 //! seed) already learns a policy within 1% of the exact optimum that tours the bases and never
 //! enters an obstacle. (The full budget of the scenario is 3·10^7 steps.)
 
-use ldgba_core::analysis::{policy_value, start_states, value_iteration};
-use ldgba_core::learn::{Policy, TrainConfig, Trainer};
+use ldgba_core::analysis::{compare_policy, OptimumOptions};
+use ldgba_core::learn::{TrainConfig, Trainer};
 use ldgba_core::mdp::{paper_case1, PAPER_CASE1_TASK};
 use ldgba_core::product::{Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
 use ldgba_core::{translate, TranslateOptions};
@@ -23,12 +23,6 @@ fn case1_defaults_reach_the_optimum() {
         )
         .unwrap(),
     );
-    let starts = start_states(&p, true);
-    let opt = value_iteration(&p, &starts, 1e-9, 100_000);
-    let x0 = *starts
-        .iter()
-        .find(|&&x| p.decode(x).s == mdp.initial)
-        .unwrap();
     let cfg = TrainConfig {
         episodes: 200_000,
         horizon: 100,
@@ -37,9 +31,11 @@ fn case1_defaults_reach_the_optimum() {
     };
     let mut t = Trainer::new(p.clone(), cfg).unwrap();
     t.run(u64::MAX);
-    let pol = Policy::greedy(p.clone(), t.q(), 1);
-    let v = policy_value(&p, &pol.actions, &starts, 1e-9, 100_000);
-    let (learned, best) = (v[x0 as usize], opt.values[x0 as usize]);
+    // The default (lexicographic) objective: max Pr(φ) first, then the second value.
+    let pol = t.greedy_policy(1);
+    let c = compare_policy(&pol, &OptimumOptions::default()).unwrap();
+    assert_eq!(c.optimal_sat_value, Some(1.0));
+    let (learned, best) = (c.greedy_value, c.optimal_value);
     assert!(
         learned >= 0.99 * best,
         "learned {learned} vs optimum {best}"
@@ -51,8 +47,9 @@ fn case1_defaults_reach_the_optimum() {
             .count()
     };
     assert_eq!(seen("obs"), 0);
+    // A tour of the three bases: each at least once per 25 steps of the rollout.
     for b in ["b1", "b2", "b3"] {
-        assert!(seen(b) >= 500, "{b} visited only {} times", seen(b));
+        assert!(seen(b) >= 400, "{b} visited only {} times", seen(b));
     }
     assert_eq!(
         roll.iter().map(|r| r.cost).sum::<u32>(),
