@@ -409,15 +409,27 @@ impl Trainer {
 /// Greedy action with ties broken uniformly at random.
 ///
 /// One random draw per call with ties, not one per tie: early in training whole rows tie at
-/// 0 and the trainer rescans a row whenever its best action gets worse, so this is hot.
+/// 0 and the trainer rescans a row whenever its best action gets worse, so this is hot. The
+/// standard product's scan visits only its allowed (zero-cost) actions.
 #[inline]
 pub(crate) fn argmax<R: Rng>(p: &Product, x: u32, row: &[f64], standard: bool, rng: &mut R) -> u32 {
-    let allowed = |u: usize| !standard || p.allowed(x, u as u32);
-    let (mut best, mut arg, mut ties) = (f64::NEG_INFINITY, 0usize, 0u32);
-    for (u, &v) in row.iter().enumerate() {
-        if !allowed(u) {
-            continue;
-        }
+    if standard {
+        argmax_over(row, || p.free_actions(x), rng)
+    } else {
+        argmax_over(row, || 0..row.len() as u32, rng)
+    }
+}
+
+/// [`argmax`] over the actions `actions` yields (in increasing order, the same each call).
+#[inline]
+fn argmax_over<I, R>(row: &[f64], actions: impl Fn() -> I, rng: &mut R) -> u32
+where
+    I: Iterator<Item = u32>,
+    R: Rng,
+{
+    let (mut best, mut arg, mut ties) = (f64::NEG_INFINITY, 0u32, 0u32);
+    for u in actions() {
+        let v = row[u as usize];
         if v > best {
             (best, arg, ties) = (v, u, 1);
         } else if v == best {
@@ -427,10 +439,10 @@ pub(crate) fn argmax<R: Rng>(p: &Product, x: u32, row: &[f64], standard: bool, r
     if ties > 1 {
         // The k-th tie in index order, k uniform: the second pass runs only when rows tie.
         let k = rng.random_range(0..ties) as usize;
-        arg = (0..row.len())
-            .filter(|&u| row[u] == best && allowed(u))
+        arg = actions()
+            .filter(|&u| row[u as usize] == best)
             .nth(k)
             .unwrap_or(arg);
     }
-    arg as u32
+    arg
 }

@@ -358,6 +358,14 @@ impl Product {
         (na, nf, ne)
     }
 
+    /// The allowed actions of state `x` of the standard product (its zero-cost ones), in
+    /// increasing order: what a greedy scan visits instead of testing every row entry.
+    #[inline]
+    pub fn free_actions(&self, x: u32) -> impl Iterator<Item = u32> + '_ {
+        let (sl, q, _) = self.decode_raw(x);
+        (0..self.free_count(sl, q)).map(move |r| self.free_action(sl, q, r))
+    }
+
     /// The `r`-th zero-cost action of `(sl, q)`, `r < free_count(sl, q)`.
     #[inline]
     pub fn free_action(&self, sl: u32, q: u32, r: u32) -> u32 {

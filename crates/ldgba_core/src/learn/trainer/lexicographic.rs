@@ -119,19 +119,35 @@ pub(crate) fn lex_argmax<R: Rng>(
     standard: bool,
     rng: &mut R,
 ) -> (u32, u32) {
-    let allowed = |u: usize| !standard || p.allowed(x, u as u32);
-    let (mut top, mut sat_arg) = (f64::NEG_INFINITY, 0usize);
-    for (u, &s) in row_sat.iter().enumerate() {
-        if allowed(u) && s > top {
-            (top, sat_arg) = (s, u);
+    let rows = (row_sat, row_q);
+    if standard {
+        lex_argmax_over(rows, || p.free_actions(x), tol, rng)
+    } else {
+        lex_argmax_over(rows, || 0..row_q.len() as u32, tol, rng)
+    }
+}
+
+/// [`lex_argmax`] over the actions `actions` yields (increasing, the same each call).
+fn lex_argmax_over<I, R>(
+    (row_sat, row_q): (&[f64], &[f64]),
+    actions: impl Fn() -> I,
+    tol: f64,
+    rng: &mut R,
+) -> (u32, u32)
+where
+    I: Iterator<Item = u32>,
+    R: Rng,
+{
+    let (mut top, mut sat_arg) = (f64::NEG_INFINITY, 0u32);
+    for u in actions() {
+        if row_sat[u as usize] > top {
+            (top, sat_arg) = (row_sat[u as usize], u);
         }
     }
-    let near = |u: usize| allowed(u) && row_sat[u] >= top - tol;
+    let near = |u: u32| row_sat[u as usize] >= top - tol;
     let (mut best, mut arg, mut ties) = (f64::NEG_INFINITY, sat_arg, 0u32);
-    for (u, &v) in row_q.iter().enumerate() {
-        if !near(u) {
-            continue;
-        }
+    for u in actions().filter(|&u| near(u)) {
+        let v = row_q[u as usize];
         if v > best {
             (best, arg, ties) = (v, u, 1);
         } else if v == best {
@@ -140,10 +156,10 @@ pub(crate) fn lex_argmax<R: Rng>(
     }
     if ties > 1 {
         let k = rng.random_range(0..ties) as usize;
-        arg = (0..row_q.len())
-            .filter(|&u| near(u) && row_q[u] == best)
+        arg = actions()
+            .filter(|&u| near(u) && row_q[u as usize] == best)
             .nth(k)
             .unwrap_or(arg);
     }
-    (arg as u32, sat_arg as u32)
+    (arg, sat_arg)
 }
