@@ -6,6 +6,7 @@
 //! satisfaction-optimal set is −∞, so the comparison with a learned policy and the optimal
 //! policy read it as they read any optimum.
 
+use super::error::AnalysisError;
 use super::explicit::{explicit_product, DEFAULT_MAX_STATES};
 use super::mec::mec_decomposition_where;
 use super::value_iteration::{reachable, Optimum};
@@ -175,13 +176,13 @@ pub fn lexicographic_optimum(
     tol: f64,
     max_sweeps: usize,
     sat: SatValue,
-) -> (Optimum, SatOptimum) {
+) -> Result<(Optimum, SatOptimum), AnalysisError> {
     let (n, np) = (p.num_states() as usize, p.num_pairs());
     let pairs = live_pairs(p, starts);
     let sat_rows = Rows::build(p, &pairs, |st| sat.reward(p, st));
     let all = vec![true; pairs.len()];
     let sat_res = sat.residual(p, tol);
-    let known = sure_states(p, starts, sat);
+    let known = sure_states(p, starts, sat)?;
     let init = known.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
     let (sv, sq, s_sweeps) = sat_rows.iterate(init, &known, (np, &all), sat_res, max_sweeps);
     drop(sat_rows);
@@ -202,7 +203,7 @@ pub fn lexicographic_optimum(
         .iter()
         .map(|&v| if v.is_finite() { v } else { 0.0 })
         .collect();
-    (
+    Ok((
         Optimum {
             values,
             q,
@@ -214,21 +215,21 @@ pub fn lexicographic_optimum(
             q: sat_q,
             sweeps: s_sweeps,
         },
-    )
+    ))
 }
 
 /// The states whose optimal satisfaction value is exactly 1, so value iteration need not
 /// creep up to it at the rate γ_B: with γ_sat = 1, those of end components of the real moves
 /// that contain an earning move (staying there earns forever, N = ∞). None when γ_sat < 1.
-fn sure_states(p: &Product, starts: &[u32], sat: SatValue) -> Vec<bool> {
+/// Without them Pr(φ) would read 0 everywhere, so a product too large to enumerate is an
+/// error, never a silent 0.
+fn sure_states(p: &Product, starts: &[u32], sat: SatValue) -> Result<Vec<bool>, AnalysisError> {
     let mut sure = vec![false; p.num_states() as usize];
     if sat == SatValue::Learned && p.reward.sat_gamma < 1.0 {
-        return sure;
+        return Ok(sure);
     }
     let initial: Vec<(u32, f64)> = starts.iter().map(|&x| (x, 1.0)).collect();
-    let Ok(m) = explicit_product(p, &initial, DEFAULT_MAX_STATES) else {
-        return sure;
-    };
+    let m = explicit_product(p, &initial, DEFAULT_MAX_STATES)?;
     let real = |c: usize| m.cost[c] == 0 && m.discount[c] > 0.0;
     for mec in mec_decomposition_where(&m, None, real) {
         if mec.choices.iter().any(|&c| m.earned[c as usize]) {
@@ -237,5 +238,5 @@ fn sure_states(p: &Product, starts: &[u32], sat: SatValue) -> Vec<bool> {
             }
         }
     }
-    sure
+    Ok(sure)
 }

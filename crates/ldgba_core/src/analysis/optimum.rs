@@ -59,16 +59,18 @@ pub struct Comparison {
 }
 
 /// The optimum of the product's training objective (lexicographic for that reward).
-fn optimum_of(p: &Product, starts: &[u32], opts: &OptimumOptions) -> (Optimum, Option<Vec<f64>>) {
+fn optimum_of(
+    p: &Product,
+    starts: &[u32],
+    opts: &OptimumOptions,
+) -> Result<(Optimum, Option<Vec<f64>>), AnalysisError> {
     if p.reward.mode == RewardMode::Lexicographic {
         let (opt, sat) =
-            lexicographic_optimum(p, starts, opts.tolerance, opts.max_sweeps, opts.sat);
-        (opt, Some(sat.values))
+            lexicographic_optimum(p, starts, opts.tolerance, opts.max_sweeps, opts.sat)?;
+        Ok((opt, Some(sat.values)))
     } else {
-        (
-            value_iteration(p, starts, opts.tolerance, opts.max_sweeps),
-            None,
-        )
+        let opt = value_iteration(p, starts, opts.tolerance, opts.max_sweeps);
+        Ok((opt, None))
     }
 }
 
@@ -108,7 +110,7 @@ pub fn compare_policy(policy: &Policy, opts: &OptimumOptions) -> Result<Comparis
     }
     let start = product_start(p);
     let starts: Vec<u32> = start.iter().map(|s| s.0).collect();
-    let (opt, sat) = optimum_of(p, &starts, opts);
+    let (opt, sat) = optimum_of(p, &starts, opts)?;
     let v = policy_value(p, &policy.actions, &starts, opts.tolerance, opts.max_sweeps);
     let at_start = |v: &[f64]| -> f64 { start.iter().map(|&(x, w)| w * v[x as usize]).sum() };
     let (optimal_value, greedy_value) = (at_start(&opt.values), at_start(&v));
@@ -137,7 +139,7 @@ pub fn optimal_policy(
 ) -> Result<(Policy, Optimum), AnalysisError> {
     let p = &**product;
     let starts: Vec<u32> = product_start(p).iter().map(|s| s.0).collect();
-    let opt = optimum_of(p, &starts, opts).0;
+    let opt = optimum_of(p, &starts, opts)?.0;
     let rel = opts.action_tolerance;
     let actions = (0..p.num_states())
         .map(|x| {
