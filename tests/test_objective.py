@@ -55,6 +55,21 @@ def test_the_learner_finds_the_sure_path() -> None:
     assert L.evaluate(md, res.policy).p_exact == pytest.approx(0.8)
 
 
+def test_the_optimum_never_waits_where_waiting_is_as_good() -> None:
+    # From `a`, `wait` loops; `go` reaches `goal` or the absorbing `trap` with 0.5 each. With
+    # γ_sat = 1 waiting keeps the satisfaction value (0.5) and the trap branch makes `go`'s
+    # second value very negative: the optimum must still go (Pr 0.5), not wait (Pr 0).
+    mdp = L.MDP.from_json(json.dumps({
+        "aps": ["goal", "trap"], "num_states": 3, "initial_state": 0,
+        "transitions": [[0, "wait", 0, 1.0], [0, "go", 1, 0.5], [0, "go", 2, 0.5],
+                        [1, "stay", 1, 1.0], [2, "stay", 2, 1.0]],
+        "labels": [[1, ["goal"], 1.0], [2, ["trap"], 1.0]],
+    }))
+    aut = L.Automaton.from_ltl("GF goal & G !trap")
+    assert L.feasibility(mdp, aut).max_p_phi == pytest.approx(0.5)
+    assert optimum_p(L.Product(mdp, aut)) == pytest.approx(0.5)
+
+
 def test_rabin_mode_needs_a_single_table_reward() -> None:
     mdp, aut = shortcut_mdp(), L.Automaton.from_ltl("!trap U g")
     with pytest.raises(L.TrainError, match="reward = 'multi-discount' or 'paper'"):

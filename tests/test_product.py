@@ -28,8 +28,11 @@ def test_case1_sizes(case1: RelaxedProduct) -> None:
 
 
 def test_plain_mode_has_no_frontier() -> None:
-    p = corridor_product(mode="plain")
+    p = corridor_product(mode="plain", reward="multi-discount")
     assert p.num_states == 4 * p.num_automaton_states
+    # The lexicographic reward counts frontier rounds: refused without a frontier.
+    with pytest.raises(TrainError, match="counts frontier rounds"):
+        corridor_product(mode="plain")
     assert corridor_product(mode="standard").num_states == corridor_product().num_states
 
 

@@ -287,7 +287,11 @@ fn paper_case_1_is_feasible_and_the_optimal_scheduler_satisfies_exactly() {
         assert!((e.p_accept - 1.0).abs() < 1e-9);
         assert_eq!(e.discounted_violation, 0.0);
     }
-    let plain = product(&m, &a, ProductMode::PlainLdgba, RewardConfig::default());
+    let one_table = RewardConfig {
+        mode: ldgba_core::product::RewardMode::MultiDiscount,
+        ..RewardConfig::default()
+    };
+    let plain = product(&m, &a, ProductMode::PlainLdgba, one_table);
     assert!(f.scheduler.to_policy(plain).is_err());
 }
 

@@ -271,7 +271,11 @@ impl LdgbaProduct {
             aut,
             hard.as_ref(),
             ProductMode::PlainLdgba,
-            RewardConfig::default(),
+            // Only its graph is read; a one-table reward, which the plain mode takes.
+            RewardConfig {
+                mode: crate::product::RewardMode::MultiDiscount,
+                ..RewardConfig::default()
+            },
             DEFAULT_MAX_PAIRS,
         )?;
         let initial = product_start(&base);

@@ -73,7 +73,7 @@ impl Rows {
 
     /// Gauss–Seidel value iteration over the rows `keep` admits, from `values` (states
     /// whose value is known are left as they are); returns values, Q (−∞ for the rows not
-    /// admitted) and the sweeps done.
+    /// admitted), the sweeps done and the last sweep's largest change.
     fn iterate(
         &self,
         mut values: Vec<f64>,
@@ -81,7 +81,7 @@ impl Rows {
         (pairs, keep): (usize, &[bool]),
         tol: f64,
         max_sweeps: usize,
-    ) -> (Vec<f64>, Vec<f64>, usize) {
+    ) -> (Vec<f64>, Vec<f64>, usize, f64) {
         let mut q = vec![f64::NEG_INFINITY; pairs];
         let mut sweeps = 0;
         let mut residual = f64::INFINITY;
@@ -107,7 +107,7 @@ impl Rows {
             }
             sweeps += 1;
         }
-        (values, q, sweeps)
+        (values, q, sweeps, residual)
     }
 }
 
@@ -184,9 +184,8 @@ pub fn lexicographic_optimum(
     let sat_res = sat.residual(p, tol);
     let known = sure_states(p, starts, sat)?;
     let init = known.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
-    let (sv, sq, s_sweeps) = sat_rows.iterate(init, &known, (np, &all), sat_res, max_sweeps);
-    drop(sat_rows);
-    let keep: Vec<bool> = pairs
+    let (sv, sq, s_sweeps, s_res) = sat_rows.iterate(init, &known, (np, &all), sat_res, max_sweeps);
+    let near_best: Vec<bool> = pairs
         .iter()
         .map(|&(x, u)| {
             near(
@@ -196,9 +195,11 @@ pub fn lexicographic_optimum(
             )
         })
         .collect();
+    let keep = progress(&sat_rows, n, &near_best, &known, &sv);
+    drop(sat_rows);
     let rows = Rows::build(p, &pairs, |st| (st.reward, st.discount));
     let none = vec![false; n];
-    let (values, q, sweeps) = rows.iterate(vec![0.0; n], &none, (np, &keep), tol, max_sweeps);
+    let (values, q, sweeps, res) = rows.iterate(vec![0.0; n], &none, (np, &keep), tol, max_sweeps);
     let sat_q = sq
         .iter()
         .map(|&v| if v.is_finite() { v } else { 0.0 })
@@ -207,8 +208,9 @@ pub fn lexicographic_optimum(
         Optimum {
             values,
             q,
-            sweeps,
-            residual: 0.0,
+            sweeps: sweeps + s_sweeps,
+            // Either stage stopping early leaves the optimum unconverged.
+            residual: res.max(s_res),
         },
         SatOptimum {
             values: sv,
@@ -218,9 +220,67 @@ pub fn lexicographic_optimum(
     ))
 }
 
+/// Of the satisfaction-optimal pairs, those that keep the run moving toward the sure states.
+///
+/// With γ_sat = 1 a move that loops back (waiting) is exactly as good as the best one, and
+/// a second value that prefers waiting would wait forever with Pr(φ) = 0. The standard cure
+/// for reachability strategies: number the states by their distance to the sure states over
+/// the satisfaction-optimal pairs (a backward search), and where the value is positive keep
+/// only the pairs with a successor strictly closer.
+fn progress(rows: &Rows, n: usize, near_best: &[bool], known: &[bool], sv: &[f64]) -> Vec<bool> {
+    // Reverse edges of the near-best pairs, by successor (CSR).
+    let mut count = vec![0u32; n + 1];
+    for i in (0..rows.state.len()).filter(|&i| near_best[i]) {
+        for k in rows.start[i]..rows.start[i + 1] {
+            if rows.weight[k] > 0.0 {
+                count[rows.next[k] as usize + 1] += 1;
+            }
+        }
+    }
+    for y in 0..n {
+        count[y + 1] += count[y];
+    }
+    let mut fill = count.clone();
+    let mut rev = vec![0u32; count[n] as usize];
+    for i in (0..rows.state.len()).filter(|&i| near_best[i]) {
+        for k in rows.start[i]..rows.start[i + 1] {
+            if rows.weight[k] > 0.0 {
+                let y = rows.next[k] as usize;
+                rev[fill[y] as usize] = i as u32;
+                fill[y] += 1;
+            }
+        }
+    }
+    let mut dist = vec![u32::MAX; n];
+    let mut queue: std::collections::VecDeque<u32> =
+        (0..n as u32).filter(|&x| known[x as usize]).collect();
+    for &x in &queue {
+        dist[x as usize] = 0;
+    }
+    while let Some(y) = queue.pop_front() {
+        for &i in &rev[count[y as usize] as usize..count[y as usize + 1] as usize] {
+            let x = rows.state[i as usize] as usize;
+            if dist[x] == u32::MAX && sv[x] > 0.0 {
+                dist[x] = dist[y as usize] + 1;
+                queue.push_back(x as u32);
+            }
+        }
+    }
+    (0..rows.state.len())
+        .map(|i| {
+            let x = rows.state[i] as usize;
+            let closer = || {
+                (rows.start[i]..rows.start[i + 1])
+                    .any(|k| rows.weight[k] > 0.0 && dist[rows.next[k] as usize] < dist[x])
+            };
+            near_best[i] && (known[x] || sv[x] <= 0.0 || dist[x] == u32::MAX || closer())
+        })
+        .collect()
+}
+
 /// The states whose optimal satisfaction value is exactly 1, so value iteration need not
 /// creep up to it at the rate γ_B: with γ_sat = 1, those of end components of the real moves
-/// that contain an earning move (staying there earns forever, N = ∞). None when γ_sat < 1.
+/// whose choices show every acceptance set (staying there accepts). None when γ_sat < 1.
 /// Without them Pr(φ) would read 0 everywhere, so a product too large to enumerate is an
 /// error, never a silent 0.
 fn sure_states(p: &Product, starts: &[u32], sat: SatValue) -> Result<Vec<bool>, AnalysisError> {
@@ -232,7 +292,12 @@ fn sure_states(p: &Product, starts: &[u32], sat: SatValue) -> Result<Vec<bool>, 
     let m = explicit_product(p, &initial, DEFAULT_MAX_STATES)?;
     let real = |c: usize| m.cost[c] == 0 && m.discount[c] > 0.0;
     for mec in mec_decomposition_where(&m, None, real) {
-        if mec.choices.iter().any(|&c| m.earned[c as usize]) {
+        // Accepting: its kept choices show every set (also with no set at all).
+        let seen = mec
+            .choices
+            .iter()
+            .fold(0u64, |a, &c| a | m.marks[c as usize]);
+        if seen & m.all_sets == m.all_sets {
             for &x in &mec.states {
                 sure[m.ids[x as usize] as usize] = true;
             }

@@ -223,6 +223,18 @@ impl Product {
             &*converted
         };
         let acceptance = ProductAcceptance::of(aut, mode)?;
+        if mode == ProductMode::PlainLdgba
+            && reward.mode == super::RewardMode::Lexicographic
+            && aut.num_sets >= 2
+        {
+            // Its satisfaction value is paid per frontier round; without a frontier a round
+            // needs one edge with every mark, so the value would read 0 (docs/objective.md).
+            return Err(ProductError::Reward(
+                "reward 'lexicographic' counts frontier rounds; with mode 'plain' and several \
+                 acceptance sets set reward = 'multi-discount' or 'paper', or use mode 'relaxed'"
+                    .into(),
+            ));
+        }
         let q0 = single_start(aut)?;
         let arrays = MdpArrays::of(mdp);
         let mut labels = Labels::of(mdp, aut)?;
