@@ -376,9 +376,7 @@ impl Trainer {
             ..
         } = up;
         let i = off + u as usize;
-        let n = self.visits[i].saturating_add(1);
-        self.visits[i] = n;
-        let a = self.alpha_at(n);
+        let a = self.visit(i);
         let v = self.q[i] + a * (target - self.q[i]);
         self.q[i] = v;
         let xi = x as usize;
@@ -396,9 +394,12 @@ impl Trainer {
 }
 
 impl Trainer {
-    /// The learning rate after `n` visits (from the table while it lasts).
+    /// Count a visit of pair `i`; the learning rate of this update (from the table while it
+    /// lasts). Both update rules go through it.
     #[inline]
-    fn alpha_at(&self, n: u32) -> f64 {
+    fn visit(&mut self, i: usize) -> f64 {
+        let n = self.visits[i].saturating_add(1);
+        self.visits[i] = n;
         match self.alpha.get(n as usize) {
             Some(&a) => a,
             None => self.cfg.learning_rate.at(n),

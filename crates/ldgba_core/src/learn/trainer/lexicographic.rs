@@ -40,9 +40,7 @@ impl Trainer {
             sat_target,
         } = up;
         let i = off + u as usize;
-        let n = self.visits[i].saturating_add(1);
-        self.visits[i] = n;
-        let a = self.alpha_at(n);
+        let a = self.visit(i);
         let v = self.q[i] + a * (target - self.q[i]);
         let s = self.q_sat[i] + a * (sat_target - self.q_sat[i]);
         self.q[i] = v;
