@@ -9,6 +9,7 @@ mod bench;
 mod env;
 mod errors;
 mod formula;
+mod least_violation;
 mod mdp;
 mod model_files;
 mod params;
@@ -46,6 +47,7 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::compare_optimum, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::guidance, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::optimal_policy, m)?)?;
+    m.add_function(wrap_pyfunction!(least_violation::least_violation, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::export_mdp, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::export_product, m)?)?;
     m.add("LdgbaError", py.get_type::<errors::LdgbaError>())?;

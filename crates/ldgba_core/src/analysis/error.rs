@@ -20,4 +20,7 @@ pub enum AnalysisError {
     /// A policy, scheduler or Q-table does not fit the product it is used with.
     #[error("mismatch: {0}")]
     Mismatch(String),
+    /// An iteration hit its sweep cap before meeting its precision (never a silent value).
+    #[error("not converged: {0}; raise the sweep cap or the tolerance")]
+    NotConverged(String),
 }

@@ -10,13 +10,12 @@
 
 use super::error::AnalysisError;
 use super::explicit::{LdgbaProduct, DEFAULT_MAX_STATES};
-use super::mec::{accepting_mecs, mec_decomposition, Mec};
+use super::mec::{accepting_mecs, mec_decomposition, steer_toward_sets, Mec};
 use super::reach::{max_reachability, DEFAULT_EPSILON};
 use crate::automaton::Automaton;
 use crate::learn::Policy;
 use crate::mdp::Mdp;
 use crate::product::{Product, ProductMode};
-use std::collections::VecDeque;
 use std::sync::Arc;
 
 /// Parameters of the feasibility analysis.
@@ -197,58 +196,8 @@ pub fn feasibility_hard(
 }
 
 /// Per acceptance set, a choice per accepting-MEC state that reaches, with probability 1 and
-/// without leaving the MEC, a kept choice carrying that set: a backward breadth-first
-/// search from those choices over the MEC's kept choices (a MEC is strongly connected under
-/// them, so every state gets one).
+/// without leaving the MEC, a kept choice carrying that set ([`steer_toward_sets`]).
 fn mec_strategies(product: &LdgbaProduct, amecs: &[Mec]) -> Vec<Vec<u32>> {
-    let m = &product.model;
-    let n = m.num_states();
     let k = product.base.automaton.num_sets.max(1) as usize;
-    let mut kept = vec![false; m.num_choices()];
-    for e in amecs {
-        for &c in &e.choices {
-            kept[c as usize] = true;
-        }
-    }
-    let owner = m.choice_states();
-    let mut preds: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
-    for e in amecs {
-        for &c in &e.choices {
-            for &t in m.targets(c as usize) {
-                preds[t as usize].push((owner[c as usize], c));
-            }
-        }
-    }
-    let mut out = Vec::with_capacity(k);
-    for set in 0..k {
-        // With no acceptance set every kept choice will do.
-        let bit = if m.all_sets == 0 {
-            u64::MAX
-        } else {
-            1u64 << set
-        };
-        let mut choice = vec![u32::MAX; n];
-        let mut queue: VecDeque<u32> = VecDeque::new();
-        for e in amecs {
-            for &c in &e.choices {
-                let x = owner[c as usize];
-                if (m.all_sets == 0 || m.marks[c as usize] & bit != 0)
-                    && choice[x as usize] == u32::MAX
-                {
-                    choice[x as usize] = c;
-                    queue.push_back(x);
-                }
-            }
-        }
-        while let Some(t) = queue.pop_front() {
-            for &(x, c) in &preds[t as usize] {
-                if choice[x as usize] == u32::MAX && kept[c as usize] {
-                    choice[x as usize] = c;
-                    queue.push_back(x);
-                }
-            }
-        }
-        out.push(choice);
-    }
-    out
+    steer_toward_sets(&product.model, amecs, k)
 }

@@ -9,6 +9,7 @@
 
 use super::explicit::ExplicitModel;
 use crate::automaton::sccs;
+use std::collections::VecDeque;
 
 /// One maximal end component.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -142,6 +143,65 @@ pub fn accepting_mecs(m: &ExplicitModel, mecs: Vec<Mec>) -> Vec<Mec> {
     }
     out.sort_by(|a, b| a.states.cmp(&b.states));
     out.dedup();
+    out
+}
+
+/// Per acceptance set (`sets` entries; one if the model has none), a choice per state of
+/// the end components `ecs` that reaches, with probability 1 and without leaving its
+/// component, a kept choice carrying that set: a backward breadth-first search from those
+/// choices over the components' kept choices (a component is strongly connected under them,
+/// so every state gets one if the component shows the set). `u32::MAX` elsewhere.
+///
+/// Following the choice for the lowest set still missing (the E-LDGBA frontier, or a
+/// scheduler's own memory of it) sees every set the component shows infinitely often.
+pub(crate) fn steer_toward_sets(m: &ExplicitModel, ecs: &[Mec], sets: usize) -> Vec<Vec<u32>> {
+    let n = m.num_states();
+    let mut kept = vec![false; m.num_choices()];
+    for e in ecs {
+        for &c in &e.choices {
+            kept[c as usize] = true;
+        }
+    }
+    let owner = m.choice_states();
+    let mut preds: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
+    for e in ecs {
+        for &c in &e.choices {
+            for &t in m.targets(c as usize) {
+                preds[t as usize].push((owner[c as usize], c));
+            }
+        }
+    }
+    let mut out = Vec::with_capacity(sets);
+    for set in 0..sets {
+        // With no acceptance set every kept choice will do.
+        let bit = if m.all_sets == 0 {
+            u64::MAX
+        } else {
+            1u64 << set
+        };
+        let mut choice = vec![u32::MAX; n];
+        let mut queue: VecDeque<u32> = VecDeque::new();
+        for e in ecs {
+            for &c in &e.choices {
+                let x = owner[c as usize];
+                if (m.all_sets == 0 || m.marks[c as usize] & bit != 0)
+                    && choice[x as usize] == u32::MAX
+                {
+                    choice[x as usize] = c;
+                    queue.push_back(x);
+                }
+            }
+        }
+        while let Some(t) = queue.pop_front() {
+            for &(x, c) in &preds[t as usize] {
+                if choice[x as usize] == u32::MAX && kept[c as usize] {
+                    choice[x as usize] = c;
+                    queue.push_back(x);
+                }
+            }
+        }
+        out.push(choice);
+    }
     out
 }
 

@@ -1,6 +1,6 @@
 //! Exact analysis on the known model (docs/analysis.md): explicit products, maximal end components,
 //! maximal reachability, feasibility (max Pr φ), exact policy evaluation, optimal values of
-//! the training objective, Storm/PRISM export and Theorem 1 parameter guidance.
+//! the training objective, the least-violation optimum, Storm/PRISM export and Theorem 1 parameter guidance.
 
 mod chain;
 mod error;
@@ -9,7 +9,9 @@ mod explicit;
 mod export;
 mod feasibility;
 mod guidance;
+mod least_violation;
 mod lexicographic;
+mod mean_payoff;
 mod mec;
 mod optimum;
 mod reach;
@@ -25,6 +27,7 @@ pub use feasibility::{
     feasibility, feasibility_hard, feasibility_with, Feasibility, FeasibilityOptions, Scheduler,
 };
 pub use guidance::{guidance, Binding, Bounds, Guidance, Witness};
+pub use least_violation::{least_violation, LeastViolation, LeastViolationOptions};
 pub use lexicographic::{lexicographic_optimum, SatOptimum, SatValue, SAT_ACTION_TOLERANCE};
 pub use mec::{accepting_mecs, mec_decomposition, Mec};
 pub use optimum::{compare_policy, compare_q, optimal_policy, Comparison, OptimumOptions};
