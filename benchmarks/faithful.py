@@ -7,8 +7,10 @@ default lexicographic reward, max satisfaction first, the multi-discount value s
 docs/objective.md), evaluates that policy exactly and compares its ``p_exact`` with max
 Pr(φ) (our exact value, which agrees with Storm's on every pair, ``check_suite.py``).
 
-A pair is faithful when ``p_exact ≥ max Pr(φ) − 1e-6``; where max Pr(φ) = 0 the table
-also shows the optimum's violation rate next to the multi-discount optimum's.
+A pair is faithful when ``p_exact ≥ max Pr(φ) − 1e-6``; where max Pr(φ) = 0, when the
+optimum's ``p_accept`` is within 1e-6 of the maximal relaxed acceptance and its violation
+rate at most 1e-6 (absolute) above the exact least violation (:func:`ldgba_rl.least_violation`,
+the paper's Problem 2; the definition is the benchmark runner's, docs/benchmark.md).
 
     python3 benchmarks/faithful.py                          # the default objective
     python3 benchmarks/faithful.py --set reward=multi-discount   # the former default
@@ -31,7 +33,8 @@ sys.path.insert(0, str(HERE))
 
 import storm_reference as R  # noqa: E402
 
-TOLERANCE = 1e-6
+from ldgba_rl.benchmark.pair_run import FAITHFUL_TOLERANCE as TOLERANCE  # noqa: E402
+from ldgba_rl.benchmark.pair_run import faithful  # noqa: E402
 
 
 def pairs(manifest: dict[str, Any], max_states: int | None) -> list[dict[str, Any]]:
@@ -80,7 +83,15 @@ def check_pair(pair: dict[str, Any], models: dict[str, Any], params: dict[str, A
             violation_rate=ev.violation_rate,
             product_states=product.num_states,
         )
-        row["faithful"] = ev.p_exact >= feas.max_p_phi - TOLERANCE
+        least = None
+        if not feas.feasible:
+            lv = L.least_violation(product)
+            least = {k: lv[k] for k in ("p_accept", "violation_rate", "memoryless",
+                                        "policy_violation_rate")}
+            row.update(p_accept=ev.p_accept, least=least)
+        fig = {"p_exact": ev.p_exact, "p_accept": ev.p_accept,
+               "violation_rate": ev.violation_rate}
+        row["faithful"] = faithful(fig, feas.max_p_phi, least)
         if product.reward == "lexicographic":
             # How close the learner's discounted target is to the objective it stands for.
             lev = L.evaluate(product, L.optimal_policy(product, learned=True))
@@ -127,10 +138,22 @@ def main(argv: list[str] | None = None) -> int:
                 f"max {row['max_p']:.6f} optimum {row['p_exact']:.6f} "
                 f"violation {row['violation_rate']:.5f} ({row['product_states']} states)"
             )
+            if "least" in row:
+                lv = row["least"]
+                shown += (f"; p_accept {row['p_accept']:.6f} vs {lv['p_accept']:.6f}, least "
+                          f"violation {lv['violation_rate']:.5f} (memoryless "
+                          f"{'yes' if lv['memoryless'] else 'no'}, its policy "
+                          f"{lv['policy_violation_rate']:.5f})")
             flag = "ok " if row["faithful"] else "BAD"
             print(f"{flag} {row['pair']:40s} {shown} {row['seconds']}s", flush=True)
     bad = [r for r in rows if not r["faithful"]]
     print(f"{len(rows) - len(bad)} of {len(rows)} pairs faithful ({params or 'defaults'})")
+    zero = [r for r in rows if "least" in r]
+    if zero:
+        ok = [r for r in zero if r["faithful"]]
+        print(f"max Pr(φ) = 0: {len(ok)} of {len(zero)} pairs faithful to the least violation; "
+              f"{sum(r['least']['memoryless'] for r in zero)} of {len(zero)} have a "
+              "memoryless least-violation policy")
     target = [r for r in rows if "learned_target_p_exact" in r]
     if target:
         for tol in (TOLERANCE, 0.01):

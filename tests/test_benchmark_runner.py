@@ -83,9 +83,15 @@ def test_run_writes_json_and_markdown(tmp_path: Path) -> None:
     bad = by_id["choice#3"]
     assert bad["status"] == "error" and bad["error"].startswith("ParseError")
     trap = by_id["sub/trap#1"]
-    assert trap["status"] == "ok" and trap["feasible"] is False and trap["faithful"] is None
-    assert trap["success"] == (trap["learned"]["violation_rate"]
-                               <= trap["optimum"]["violation_rate"] + 0.01)
+    assert trap["status"] == "ok" and trap["feasible"] is False
+    least = trap["least_violation"]
+    assert least["p_accept"] == pytest.approx(1.0) and least["violation_rate"] >= 0.0
+    opt = trap["optimum"]
+    assert trap["faithful"] == (opt["p_accept"] >= least["p_accept"] - 1e-6
+                                and opt["violation_rate"] <= least["violation_rate"] + 1e-6)
+    assert trap["success"] == (trap["learned"]["p_accept"] >= least["p_accept"] - 0.01
+                               and trap["learned"]["violation_rate"]
+                               <= least["violation_rate"] + 0.01)
     s = doc["summary"]
     assert (s["runs"], s["ok"], s["errors"], s["skipped"]) == (4, 3, 1, 0)
     assert s["faithful"]["feasible_pairs"] == 2 and s["faithful"]["infeasible_pairs"] == 1

@@ -694,6 +694,17 @@ def optimal_policy(
     """An optimal policy of the product's training objective (value iteration); with the
     lexicographic reward and ``learned=True``, of the learner's discounted stand-in for it."""
 
+def least_violation(
+    product: RelaxedProduct,
+    *,
+    tolerance: float = 1e-10,
+    epsilon: float = ...,
+    max_states: int = ...,
+    max_sweeps: int = 1000000,
+) -> dict[str, Any]:
+    """The exact least-violation optimum: max Pr(relaxed acceptance), then the least
+    long-run violation rate among the policies attaining it; a dict (docs/objective.md)."""
+
 def guidance(product: RelaxedProduct, witness: Policy | None = None) -> Guidance:
     """Theorem 1 bounds on r_acc/β and γ."""
 

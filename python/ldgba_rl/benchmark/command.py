@@ -70,8 +70,9 @@ def _run(args: argparse.Namespace, out: TextIO) -> int:
     f, learned = s["faithful"], s["learned"]
     print(f"{s['runs']} runs over {s['pairs']} pairs: {s['ok']} evaluated, {s['errors']} errors, "
           f"{s['skipped']} skipped", file=out)
-    print(f"faithful: {f['faithful']} of {f['feasible_pairs']} pairs with max Pr > 0 "
-          f"({f['infeasible_pairs']} with max Pr = 0 not decided)", file=out)
+    print(f"faithful: {f['faithful']} of {f['feasible_pairs']} pairs with max Pr > 0, "
+          f"{f['infeasible_faithful']} of {f['infeasible_pairs']} with max Pr = 0 "
+          "(against the least violation)", file=out)
     print(f"learned: {learned['learned']} of {learned['runs']} runs", file=out)
     print(f"wrote {target / JSON} and {target / MARKDOWN}", file=out)
     return 0

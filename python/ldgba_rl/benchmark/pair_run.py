@@ -1,5 +1,6 @@
 """One (pair, seed) of a benchmark: build the product with the library's defaults, compute
-max Pr(φ) and the default objective's exact optimum, train with the defaults in chunks,
+max Pr(φ), the default objective's exact optimum (and, where max Pr(φ) = 0, the exact least
+violation), train with the defaults in chunks,
 evaluate the greedy policy exactly at log-spaced checkpoints, and return one JSON-ready record.
 
 Nothing raised by a pair escapes :func:`run_task` except ``KeyboardInterrupt``: every other
@@ -24,6 +25,7 @@ from ldgba_rl._ldgba import (
     Trainer,
     evaluate,
     feasibility,
+    least_violation,
     optimal_policy,
 )
 from ldgba_rl.benchmark.folder import Pair
@@ -33,14 +35,16 @@ from ldgba_rl.task import is_hoa_path, load_task
 
 log = logging.getLogger(__name__)
 
-__all__ = ["CHECKPOINTS", "TOLERANCE", "Budget", "Task", "run_task"]
+__all__ = ["CHECKPOINTS", "TOLERANCE", "Budget", "Task", "faithful", "run_task"]
 
 TOLERANCE = 0.01
 """A learned policy succeeds within this of max Pr(φ) (or of the optimum's violation rate)."""
 
 FAITHFUL_TOLERANCE = 1e-6
 """The default objective is faithful on a pair when its optimum's p_exact is this close to
-max Pr(φ)."""
+max Pr(φ) (absolute), or, where max Pr(φ) = 0, when its p_accept is this close to the maximal
+relaxed acceptance and its violation rate at most this above the least violation (absolute,
+in cost per step)."""
 
 CHECKPOINTS = 10
 """Exact evaluations of the greedy policy per run, log-spaced in episodes up to the budget."""
@@ -129,18 +133,37 @@ def _figures(ev: Any) -> dict[str, Any]:
 
 
 class _Criterion:
-    """Success of a policy: p_exact ≥ max Pr(φ) − 0.01 where φ is feasible, else a violation
-    rate at most the optimum's + 0.01."""
+    """Success of a policy: p_exact ≥ max Pr(φ) − 0.01 where φ is feasible; else (the
+    paper's Problem 2) p_accept ≥ the maximal relaxed acceptance − 0.01 and a violation rate
+    at most the exact least violation + 0.01."""
 
-    def __init__(self, feasible: bool, max_p: float, optimum_violation: float) -> None:
-        self.feasible, self.max_p, self.optimum_violation = feasible, max_p, optimum_violation
+    def __init__(self, feasible: bool, max_p: float, least: dict[str, Any] | None) -> None:
+        self.feasible, self.max_p, self.least = feasible, max_p, least
 
     def __call__(self, fig: dict[str, Any]) -> bool:
         if not fig["converged"]:
             return False
         if self.feasible:
             return bool(fig["p_exact"] >= self.max_p - TOLERANCE)
-        return bool(fig["violation_rate"] <= self.optimum_violation + TOLERANCE)
+        assert self.least is not None
+        return bool(fig["p_accept"] >= self.least["p_accept"] - TOLERANCE
+                    and fig["violation_rate"] <= self.least["violation_rate"] + TOLERANCE)
+
+
+def _least(product: RelaxedProduct) -> dict[str, Any]:
+    """The exact least-violation optimum's figures (docs/objective.md)."""
+    lv = least_violation(product)
+    return {k: lv[k] for k in ("p_accept", "violation_rate", "memoryless",
+                                "policy_violation_rate", "residual")}
+
+
+def faithful(optimum: dict[str, Any], max_p: float, least: dict[str, Any] | None) -> bool:
+    """Whether the default objective's optimum is faithful: max Pr(φ) where it is > 0 (`least`
+    None), else maximal relaxed acceptance and the least violation (docs/benchmark.md)."""
+    if least is None:
+        return bool(max_p - optimum["p_exact"] <= FAITHFUL_TOLERANCE)
+    return bool(optimum["p_accept"] >= least["p_accept"] - FAITHFUL_TOLERANCE
+                and optimum["violation_rate"] <= least["violation_rate"] + FAITHFUL_TOLERANCE)
 
 
 def _steps_to_target(curve: list[dict[str, Any]]) -> int | None:
@@ -205,11 +228,11 @@ def _run(task: Task, record: dict[str, Any], times: dict[str, float]) -> dict[st
     t0 = time.perf_counter()
     feas = feasibility(mdp, aut, hard=hard)
     optimum = _figures(evaluate(product, optimal_policy(product), tolerance=EVAL_TOLERANCE))
+    least = None if feas.feasible else _least(product)
     times["exact"] = time.perf_counter() - t0
-    criterion = _Criterion(feas.feasible, feas.max_p_phi, optimum["violation_rate"])
-    faithful = feas.max_p_phi - optimum["p_exact"] <= FAITHFUL_TOLERANCE if feas.feasible else None
+    criterion = _Criterion(feas.feasible, feas.max_p_phi, least)
     record.update(max_p_phi=feas.max_p_phi, feasible=feas.feasible, optimum=optimum,
-                  faithful=faithful)
+                  least_violation=least, faithful=faithful(optimum, feas.max_p_phi, least))
     trainer, curve = _train(product, task, criterion, times)
     record.update(
         status="ok",

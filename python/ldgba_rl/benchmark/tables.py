@@ -17,7 +17,8 @@ JSON = "results.json"
 MARKDOWN = "results.md"
 
 COLUMNS = ("pair", "seed", "formula", "states (MDP / product)", "max Pr(φ)", "Storm",
-           "optimum p_exact", "optimum violation", "faithful", "learned p_exact",
+           "optimum p_exact", "optimum violation", "least violation", "faithful",
+           "learned p_exact",
            "learned violation", "steps to 0.01", "steps", "seconds", "learned", "note")
 """The columns of the Markdown table (docs/benchmark.md says what each holds)."""
 
@@ -55,11 +56,12 @@ def _pct(k: int, n: int) -> str:
 
 
 def summary(records: list[dict[str, Any]]) -> dict[str, Any]:
-    """Counts: runs by status; faithful over feasible pairs (per pair: the optimum does not
-    depend on the seed); learned per seed, errors counted as not learned."""
+    """Counts: runs by status; faithful over feasible and over infeasible pairs (per pair: the
+    optimum does not depend on the seed); learned per seed, errors counted as not learned."""
     ok = [r for r in records if r.get("status") == "ok"]
     by_pair = {r["pair"]: r for r in ok}
     feasible = [r for r in by_pair.values() if r["feasible"]]
+    infeasible = [r for r in by_pair.values() if not r["feasible"]]
     seeds: dict[str, dict[str, int]] = {}
     for r in records:
         if r.get("status") == "skipped":
@@ -77,7 +79,15 @@ def summary(records: list[dict[str, Any]]) -> dict[str, Any]:
         "faithful": {"feasible_pairs": len(feasible),
                      "faithful": sum(bool(r["faithful"]) for r in feasible),
                      "unfaithful": sorted(r["pair"] for r in feasible if not r["faithful"]),
-                     "infeasible_pairs": len(by_pair) - len(feasible)},
+                     "infeasible_pairs": len(infeasible),
+                     "infeasible_faithful": sum(bool(r["faithful"]) for r in infeasible),
+                     "infeasible_unfaithful": sorted(r["pair"] for r in infeasible
+                                                     if not r["faithful"]),
+                     # Of those, the ones where a memoryless policy attains the least
+                     # violation (elsewhere it is an infimum no memoryless policy reaches).
+                     "infeasible_unfaithful_attainable": sorted(
+                         r["pair"] for r in infeasible if not r["faithful"]
+                         and (r.get("least_violation") or {}).get("memoryless"))},
         "learned": {"per_seed": seeds,
                     "learned": sum(s["learned"] for s in seeds.values()),
                     "runs": sum(s["runs"] for s in seeds.values())},
@@ -98,11 +108,13 @@ def _row(r: Mapping[str, Any]) -> list[str]:
         blank = ["–"] * (len(COLUMNS) - len(base) - 3)
         return [*base, states, *blank, "no" if r.get("status") == "error" else "–", _cell(note)]
     opt, learned = r["optimum"], r["learned"]
+    least = r.get("least_violation") or {}
     return [
         *base,
         f"{r['mdp_states']} / {r['product_states']}",
         _num(r["max_p_phi"]), _num(r.get("storm_pmax")),
-        _num(opt["p_exact"]), _num(opt["violation_rate"]), _num(r["faithful"]),
+        _num(opt["p_exact"]), _num(opt["violation_rate"]), _num(least.get("violation_rate")),
+        _num(r["faithful"]),
         _num(learned["p_exact"]), _num(learned["violation_rate"]),
         _num(r["steps_to_target"]), _num(r["steps"]), f"{r['seconds']['total']:.1f}",
         _num(r["success"]), _cell(r.get("note", "")),
@@ -124,14 +136,22 @@ def markdown(records: list[dict[str, Any]], settings: Mapping[str, Any],
         f"{summ['errors']} errors, {summ['skipped']} skipped)",
         f"- faithful (the default objective's exact optimum has p_exact within "
         f"{FAITHFUL_TOLERANCE:g} of max Pr(φ)): "
-        f"{_pct(faithful['faithful'], faithful['feasible_pairs'])} pairs with max Pr(φ) > 0; "
-        f"{faithful['infeasible_pairs']} pairs with max Pr(φ) = 0 not decided "
-        "(no exact least-violation optimum to compare with)",
+        f"{_pct(faithful['faithful'], faithful['feasible_pairs'])} pairs with max Pr(φ) > 0",
+        f"- faithful where max Pr(φ) = 0 (the optimum's p_accept within {FAITHFUL_TOLERANCE:g} "
+        f"of the maximal relaxed acceptance and its violation rate at most "
+        f"{FAITHFUL_TOLERANCE:g} above the exact least violation): "
+        f"{_pct(faithful.get('infeasible_faithful', 0), faithful['infeasible_pairs'])} pairs",
     ]
     if faithful["unfaithful"]:
         lines.append(f"- unfaithful: {', '.join(faithful['unfaithful'])}")
-    lines.append(f"- learned (p_exact ≥ max Pr(φ) − {TOLERANCE:g}, or where max Pr(φ) = 0 a "
-                 f"violation rate ≤ the optimum's + {TOLERANCE:g}; errors count as not learned): "
+    if faithful.get("infeasible_unfaithful"):
+        lines.append("- unfaithful where max Pr(φ) = 0: "
+                     + ", ".join(faithful["infeasible_unfaithful"]))
+        lines.append("  - of which a memoryless policy attains the least violation: "
+                     + (", ".join(faithful["infeasible_unfaithful_attainable"]) or "none"))
+    lines.append(f"- learned (p_exact ≥ max Pr(φ) − {TOLERANCE:g}, or where max Pr(φ) = 0 "
+                 f"p_accept ≥ the maximal relaxed acceptance − {TOLERANCE:g} and a violation "
+                 f"rate ≤ the least violation + {TOLERANCE:g}; errors count as not learned): "
                  f"{_pct(learned['learned'], learned['runs'])} runs")
     for seed, s in sorted(learned["per_seed"].items(), key=lambda kv: int(kv[0])):
         lines.append(f"  - seed {seed}: {_pct(s['learned'], s['runs'])}"
