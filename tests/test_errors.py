@@ -88,6 +88,7 @@ def test_public_names() -> None:
         "evaluate",
         "compare_optimum",
         "guidance",
+        "least_violation",
         "optimal_policy",
         "sweep",
         "export_mdp",
