@@ -10,6 +10,7 @@ mod export;
 mod feasibility;
 mod guidance;
 mod least_violation;
+mod least_violation_policy;
 mod lexicographic;
 mod mean_payoff;
 mod mec;
