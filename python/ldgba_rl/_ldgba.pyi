@@ -556,6 +556,12 @@ class Policy:
     @staticmethod
     def from_json(text: str) -> Policy:
         """Read a policy from ``to_json`` text."""
+    @staticmethod
+    def from_actions(
+        product: RelaxedProduct, actions: npt.NDArray[np.uint32], origin: str = "<actions>"
+    ) -> Policy:
+        """The policy taking ``actions[x]`` in product state ``x``; raises
+        ``PolicyFileError`` (naming `origin`) when the array does not fit the product."""
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
     def rollout(self, steps: int, seed: int = 0) -> dict[str, np.ndarray]:
         """Follow the policy from the start state: numpy arrays per step."""

@@ -10,8 +10,8 @@ import time
 from pathlib import Path
 from typing import Any, TextIO
 
-from ldgba_rl import exact, model_cli, scenarios
-from ldgba_rl._ldgba import MDP, Automaton, Policy, UnknownApError
+from ldgba_rl import exact, model_cli, policy_file, scenarios
+from ldgba_rl._ldgba import MDP, Automaton, UnknownApError
 from ldgba_rl.scenario import Scenario
 from ldgba_rl.task import is_hoa_path, load_task
 
@@ -129,7 +129,7 @@ def _run_evaluate(args: argparse.Namespace, out: TextIO) -> int:
     path = Path(args.policy)
     if path.is_dir():
         path = path / "policy.json"
-    policy = Policy.load(path)
+    policy = policy_file.load(path)
     phase = None if args.no_progress else Phase
     print(json.dumps(exact.exact(policy, optimum=not args.no_optimum, phase=phase)), file=out)
     return 0

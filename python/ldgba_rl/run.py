@@ -1,7 +1,8 @@
 """Run folders: everything one training run produced, in files that a later run can reuse.
 
 A run folder holds ``config.toml`` (the scenario with its overrides: ``ldgba-rl train
-config.toml`` reruns it), ``policy.json``, ``stats.npz``, ``report.json`` and, with matplotlib,
+config.toml`` reruns it), ``policy.json`` (with ``policy_actions.npy`` when it references a
+large model file, :mod:`ldgba_rl.policy_file`), ``stats.npz``, ``report.json`` and, with matplotlib,
 ``trajectory.png`` and ``learning_curves.png``.
 """
 
@@ -23,6 +24,7 @@ import numpy as np
 from ldgba_rl import _files
 from ldgba_rl._ldgba import RelaxedProduct
 from ldgba_rl import exact as exact_analysis
+from ldgba_rl import policy_file
 from ldgba_rl.report import rollout_summary
 from ldgba_rl.scenario import Scenario
 from ldgba_rl.training import TrainResult
@@ -69,6 +71,16 @@ def exact_block(result: TrainResult, when: str) -> dict[str, Any] | None:
         return None
     log.info("exact analysis of the greedy policy (%d product states)", product.num_states)
     return exact_analysis.exact(result.policy)
+
+
+def policy_file_info(stored: str) -> dict[str, Any]:
+    """The ``policy_file`` block of ``report.json``: how ``policy.json`` holds the model."""
+    if stored == "embedded":
+        return {"model": "embedded"}
+    return {"model": "by reference",
+            "why": f"the model has more than {policy_file.EMBED_LIMIT} states; policy.json "
+                   f"stores the model file's path and SHA-256, the actions are in "
+                   f"{policy_file.ACTIONS_FILE}"}
 
 
 def provenance() -> dict[str, Any]:
@@ -159,11 +171,12 @@ def write(
     # Every file through a temporary file, fsync and rename (ldgba_rl._files; the policy's
     # Rust writer does the same), so an interrupted run leaves no torn file.
     _files.write_text(folder / "config.toml", scenario.to_toml())
-    result.policy.save(folder / "policy.json")
+    stored = policy_file.save(folder, scenario, result.policy, result.policy.product.num_mdp_states)
     _files.write_npz(folder / "stats.npz", result.stats)
     rollout = result.policy.rollout(ROLLOUT_STEPS, result.config["seed"])
     rep = report(scenario, result, rollout, ex)
     rep["exact_skipped"] = exact_skipped(result, exact)
+    rep["policy_file"] = policy_file_info(stored)
     rep["plots"] = {"skipped": "not drawn yet (interrupted while plotting)"}
     _files.write_text(folder / "report.json", json.dumps(rep, indent=2) + "\n")
     log.info("wrote %s: config.toml, policy.json, stats.npz, report.json", folder)

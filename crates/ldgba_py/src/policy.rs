@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use ldgba_core::io::policy_from_actions;
 use ldgba_core::learn::Policy;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::PyIndexError;
@@ -41,6 +42,25 @@ impl PyPolicy {
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let inner = core_call(py, "Policy.load", move || Policy::load(&path))?;
+        Ok(PyPolicy { inner })
+    }
+
+    /// The policy taking `actions[x]` in state `x` of `product` (a product built again for
+    /// a policy file that references its model); raises `PolicyFileError` naming `origin`
+    /// when the array does not fit the product.
+    #[staticmethod]
+    #[pyo3(signature = (product, actions, origin="<actions>"))]
+    fn from_actions(
+        py: Python<'_>,
+        product: &PyProduct,
+        actions: PyReadonlyArray1<'_, u32>,
+        origin: &str,
+    ) -> PyResult<Self> {
+        let (product, actions) = (product.core().clone(), actions.as_slice()?.to_vec());
+        let origin = origin.to_owned();
+        let inner = core_call(py, "Policy.from_actions", move || {
+            policy_from_actions(product, actions, &origin)
+        })?;
         Ok(PyPolicy { inner })
     }
 
