@@ -301,7 +301,15 @@ def plot_visits(
     other = len(order)
     ys = np.array([order.get(s, other) for s in seq], dtype=np.float64)
     colours = _colours(mdp.aps)
-    fig = _figure(figsize=(10, max(3.0, 0.22 * (len(order) + 1) + 1.5)), layout="constrained")
+    rows = [mdp.state_name(s) for s in order] + (["other"] if len(counts) > len(order) else [])
+    rows = [r if len(r) <= 40 else r[:37] + "..." for r in rows]
+    fontsize = 6 if len(rows) > 20 else 8
+    height = max(3.0, 0.22 * (len(order) + 1) + 1.5)
+    fig = _figure(figsize=(10, height))
+    # Margins from the longest row name and the legend's width, not a layout engine: the
+    # constrained layout measured every text and took half of this plot's time.
+    left = min(0.45, (0.25 + max(map(len, rows), default=1) * fontsize * 0.55 / 72) / 10)
+    fig.subplots_adjust(left=left, right=0.78, bottom=0.5 / height + 0.05, top=1 - 0.75 / height)
     ax = fig.subplots()
     ax.plot(np.arange(n), ys, color="0.6", lw=0.8, zorder=1)
     point_colours = []
@@ -312,9 +320,7 @@ def plot_visits(
     ax.scatter(np.arange(n), ys, c=point_colours, s=14, zorder=2)
     bad = _violating(rollout, n)
     ax.scatter(bad, ys[bad], marker="x", s=40, color="red", linewidths=1.5, zorder=3)
-    rows = [mdp.state_name(s) for s in order] + (["other"] if len(counts) > len(order) else [])
-    ax.set_yticks(np.arange(len(rows)), [r if len(r) <= 40 else r[:37] + "..." for r in rows],
-                  fontsize=6 if len(rows) > 20 else 8)
+    ax.set_yticks(np.arange(len(rows)), rows, fontsize=fontsize)
     ax.set_ylim(len(rows) - 0.5, -0.5)
     ax.set_xlabel("step")
     ax.grid(alpha=0.3)
@@ -373,7 +379,11 @@ def plot_learning_curves(
     n = len(stats["return"])
     window = window or max(1, n // 100)
     rows = 3 if exact_curve is not None else 2
-    fig = _figure(figsize=(10, 3 * rows), layout="constrained")
+    # Fixed margins, not the constrained layout (which measured every tick label, half of
+    # the figure's time); the panels' titles and labels are short.
+    fig = _figure(figsize=(10, 3 * rows))
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.45 / (3 * rows) + 0.04,
+                        top=1 - 0.6 / (3 * rows), hspace=0.35, wspace=0.18)
     grid = fig.subplots(rows, 2, sharex=True)
     if exact_curve is not None:
         plot_exact_curve(exact_curve, optimal_value=optimal_value, max_p_phi=max_p_phi,
