@@ -118,11 +118,11 @@ def plot_grid(
     small = rows * cols > 100
     for r in range(rows):
         for c in range(cols):
-            s = first.get((r, c))
-            if s is None:
+            state = first.get((r, c))
+            if state is None:
                 ax.add_patch(Rectangle((c, r), 1, 1, color="0.35"))
                 continue
-            probs = _ap_probabilities(mdp, s)
+            probs = _ap_probabilities(mdp, state)
             if probs:
                 ap = max(probs, key=lambda a: (a == "obs", probs[a]))
                 ax.add_patch(Rectangle((c, r), 1, 1, color=colours[ap], alpha=0.25 + 0.6 * probs[ap]))

@@ -46,7 +46,7 @@ def model_files(scenario: Scenario) -> list[Path] | None:
     m = scenario.mdp_spec
     if m.get("kind") not in _FILE_KINDS:
         return None
-    main = Path(m["file"])
+    main = Path(m["file"]).resolve()
     files = [main]
     if m["kind"] == "explicit":
         files += [p for p in (main.with_suffix(".lab"), main.with_suffix(".sta")) if p.is_file()]
