@@ -170,6 +170,8 @@ fn bench(c: &mut Criterion) {
             episodes: u64::MAX,
             horizon,
             exploration: Exploration::Constant(0.1),
+            // One update per step: the loop these benches (and the bare loop) measure.
+            counterfactual: false,
             ..TrainConfig::default()
         };
         let mut t = Trainer::new(p, cfg).expect("config");

@@ -211,7 +211,9 @@ def ours_run(case: Case, episodes: int, horizon: int, seed: int, mode: str,
             "horizon": horizon, "seed": seed, "gamma": GAMMA, "gamma_b": GAMMA_B,
             "learning_rate": f"{{kind=\"constant\",value={ALPHA}}}",
             "exploration": f"{{kind=\"linear\",start={EPSILON},end=0.0,fraction=1.0}}",
-            "zero_cost_exploration": 0.0, "random_start": "false", "q_init": Q_INIT[0]}
+            "zero_cost_exploration": 0.0, "random_start": "false", "q_init": Q_INIT[0],
+            # One update per step, as Mungojerrie's learner does.
+            "counterfactual": "false"}
     cmd = [sys.executable, "-m", "ldgba_rl", "train", str(MODELS / case.model),
            "--formula", str(MODELS / case.hoa), "--out", str(folder), "--force",
            "--no-progress", "--exact", "never"]

@@ -73,6 +73,8 @@ fn bench_group(c: &mut Criterion, group: &str, mode: RewardMode) {
             episodes: u64::MAX,
             horizon,
             exploration: Exploration::Constant(0.1),
+            // One update per step: the loop these benches (and the bare loop) measure.
+            counterfactual: false,
             ..TrainConfig::default()
         };
         let mut t = Trainer::new(p.clone(), cfg).expect("config");

@@ -72,11 +72,15 @@ def test_train_many_equals_sequential_and_ignores_thread_count() -> None:
 
 def test_trainer_chunks_and_counters() -> None:
     p = corridor_product()
-    t = Trainer(p, episodes=10, horizon=5, seed=1)
+    t = Trainer(p, episodes=10, horizon=5, seed=1, counterfactual=False)
     assert t.run(4) == 4 and t.episodes_done == 4 and t.steps_done == 20 and not t.finished
     assert t.run(100) == 6 and t.finished and t.run(5) == 0
     assert len(t.stats(start=8)["return"]) == 2
-    assert t.visits.sum() == 50
+    assert t.visits.sum() == 50 == t.updates_done
+    # The default's counterfactual updates count as visits too, beyond the steps.
+    c = Trainer(p, episodes=10, horizon=5, seed=1)
+    c.run(10)
+    assert c.steps_done == 50 and c.visits.sum() == c.updates_done > 50
     assert t.config["horizon"] == 5
     q = t.q
     q[:] = 99.0  # a copy: the trainer is unaffected

@@ -135,10 +135,17 @@ def _figures(ev: Any) -> dict[str, Any]:
 class _Criterion:
     """Success of a policy: p_exact ≥ max Pr(φ) − 0.01 where φ is feasible; else (the
     paper's Problem 2) p_accept ≥ the maximal relaxed acceptance − 0.01 and a violation rate
-    at most the exact least violation + 0.01."""
+    at most the reference + 0.01: the exact least violation where a memoryless policy attains
+    it, else the default objective's optimum (the least is then an infimum that no policy of
+    the learner's kind reaches, and the library has no exact best memoryless figure)."""
 
-    def __init__(self, feasible: bool, max_p: float, least: dict[str, Any] | None) -> None:
+    def __init__(self, feasible: bool, max_p: float, least: dict[str, Any] | None,
+                 optimum: dict[str, Any]) -> None:
         self.feasible, self.max_p, self.least = feasible, max_p, least
+        self.reference = None
+        if least is not None:
+            self.reference = (least["violation_rate"] if least["memoryless"]
+                              else max(least["violation_rate"], optimum["violation_rate"]))
 
     def __call__(self, fig: dict[str, Any]) -> bool:
         if not fig["converged"]:
@@ -147,7 +154,7 @@ class _Criterion:
             return bool(fig["p_exact"] >= self.max_p - TOLERANCE)
         assert self.least is not None
         return bool(fig["p_accept"] >= self.least["p_accept"] - TOLERANCE
-                    and fig["violation_rate"] <= self.least["violation_rate"] + TOLERANCE)
+                    and fig["violation_rate"] <= self.reference + TOLERANCE)
 
 
 def _least(product: RelaxedProduct) -> dict[str, Any]:
@@ -230,7 +237,7 @@ def _run(task: Task, record: dict[str, Any], times: dict[str, float]) -> dict[st
     optimum = _figures(evaluate(product, optimal_policy(product), tolerance=EVAL_TOLERANCE))
     least = None if feas.feasible else _least(product)
     times["exact"] = time.perf_counter() - t0
-    criterion = _Criterion(feas.feasible, feas.max_p_phi, least)
+    criterion = _Criterion(feas.feasible, feas.max_p_phi, least, optimum)
     record.update(max_p_phi=feas.max_p_phi, feasible=feas.feasible, optimum=optimum,
                   least_violation=least, faithful=faithful(optimum, feas.max_p_phi, least))
     trainer, curve = _train(product, task, criterion, times)

@@ -112,7 +112,7 @@ params! {
     /// Probability that an exploratory action is drawn among the zero-cost actions only.
     Train zero_cost_exploration: f64 = 0.5, Range::Unit;
     /// Also update every other automaton state, frontier and edge after each real move.
-    Train counterfactual: bool = false, Range::Bool;
+    Train counterfactual: bool = true, Range::Bool;
     /// Initial value of every Q entry (above 0: optimistic, drives exploration to far states).
     Train q_init: f64 = 0.0, Range::Finite;
     /// Lexicographic reward: slack within which a learned satisfaction value counts as the best.
@@ -130,7 +130,7 @@ params! {
     /// Accepting reward (paper's reward).
     Product r_acc: f64 = 10.0, Range::Finite;
     /// Discount of the real moves that complete no frontier round, in the satisfaction value.
-    Product sat_gamma: f64 = 1.0, Range::UnitOpenLeft;
+    Product sat_gamma: f64 = 0.999, Range::UnitOpenLeft;
     /// Discount of the real moves that complete a frontier round, in the satisfaction value.
     Product sat_gamma_b: f64 = 0.99, Range::OpenUnit;
     /// Penalty of a hard-task violation; unset: large enough that no violation pays.

@@ -156,9 +156,9 @@ impl Trainer {
             })
             .collect();
         let lex = product.reward.mode == crate::product::RewardMode::Lexicographic;
-        // The satisfaction table starts at 0 whatever `q_init`: with its discount 1 on
-        // non-earning moves an optimistic start would never wash out of a loop; optimism in
-        // the second table is what drives exploration (docs/objective.md).
+        // The satisfaction table starts at 0 whatever `q_init`: with its discount near 1 on
+        // non-earning moves an optimistic start would take very long to wash out of a loop;
+        // optimism in the second table is what drives exploration (docs/objective.md).
         let (q_sat, vsat, asat) = if lex {
             (vec![0.0; n], vec![0.0; vmax.len()], amax.clone())
         } else {
@@ -310,7 +310,7 @@ impl Trainer {
                 u,
                 target: mv.reward + mv.discount * next_value,
                 sat_target: if LEX {
-                    self.sat_target(p, &mv, x2)
+                    self.sat_target(p, &mv, (x2, off2, len2))
                 } else {
                     0.0
                 },

@@ -42,10 +42,10 @@ impl Trainer {
                     if standard && mv.cost > 0 {
                         continue;
                     }
-                    let (x2, _, _) = p.locate(sl2, mv.q, mv.frontier);
+                    let (x2, off2, len2) = p.locate(sl2, mv.q, mv.frontier);
                     let target = mv.reward + mv.discount * self.vmax[x2 as usize];
                     let sat_target = if LEX {
-                        self.sat_target(p, &mv, x2)
+                        self.sat_target(p, &mv, (x2, off2, len2))
                     } else {
                         0.0
                     };

@@ -11,14 +11,26 @@ use crate::product::{Moved, Product};
 use rand::Rng;
 
 impl Trainer {
-    /// Target of the satisfaction table for a move into product state `x2`.
+    /// Target of the satisfaction table for a move into product state `x2` (row `off2`,
+    /// `len2` actions).
+    ///
+    /// It backs up the satisfaction value of the action the policy takes in `x2` (the
+    /// lexicographic best), not the row's max (Gábor et al.): a max backup makes a
+    /// self-loop's estimate the running maximum of its neighbours' noise, which then outranks
+    /// every real way out by more than the tolerance (docs/objective.md, "Learning it").
     #[inline]
-    pub(super) fn sat_target(&self, p: &Product, mv: &Moved, x2: u32) -> f64 {
+    pub(super) fn sat_target(
+        &self,
+        p: &Product,
+        mv: &Moved,
+        (x2, off2, len2): (u32, usize, u32),
+    ) -> f64 {
         let (r, d) = p.reward.satisfaction(mv.round, mv.cost, mv.terminal);
-        if d == 0.0 {
+        if d == 0.0 || len2 == 0 {
+            // Dead ends are never updated: their value stays 0.
             r
         } else {
-            r + d * self.vsat[x2 as usize]
+            r + d * self.q_sat[off2 + self.amax[x2 as usize] as usize]
         }
     }
 
