@@ -135,6 +135,7 @@ pub(crate) fn induce(policy: &Policy, max_states: usize) -> Result<Induced, Anal
         g.mu[i as usize] += pr;
     }
     let mut head = 0;
+    let mut outs = Vec::new();
     while head < g.ids.len() {
         let x = g.ids[head];
         head += 1;
@@ -143,7 +144,9 @@ pub(crate) fn induce(policy: &Policy, max_states: usize) -> Result<Induced, Anal
         let (mut cost, mut marks, mut earned, mut reward, mut discount) = (0, 0, false, 0.0, 1.0);
         if (u as usize) < len && p.allowed(x, u) {
             marks = p.action_marks(x, u);
-            for (pr, st) in p.outcomes(x, u) {
+            outs.clear();
+            p.for_each_outcome(x, u, |pr, st| outs.push((pr, st)));
+            for &(pr, st) in &outs {
                 cost = st.cost;
                 earned = st.earned;
                 reward = st.reward;

@@ -182,6 +182,8 @@ fn enumerate(
         m.initial.push((i, pr));
     }
     let mut head = 0usize;
+    // One buffer for every pair's outcomes: no allocation per pair.
+    let mut outs = Vec::new();
     while head < m.ids.len() {
         let x = m.ids[head];
         head += 1;
@@ -190,7 +192,8 @@ fn enumerate(
             if !keep(x, u) {
                 continue;
             }
-            let outs = p.outcomes(x, u);
+            outs.clear();
+            p.for_each_outcome(x, u, |pr, st| outs.push((pr, st)));
             let Some(&(_, first)) = outs.first() else {
                 continue;
             };
@@ -201,7 +204,7 @@ fn enumerate(
             m.earned.push(first.earned);
             m.reward.push(first.reward);
             m.discount.push(first.discount);
-            for (pr, st) in outs {
+            for &(pr, st) in &outs {
                 if pr <= 0.0 {
                     continue;
                 }

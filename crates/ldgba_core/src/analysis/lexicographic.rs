@@ -9,8 +9,9 @@
 use super::error::AnalysisError;
 use super::explicit::{explicit_product, DEFAULT_MAX_STATES};
 use super::mec::mec_decomposition_where;
+use super::rows::{Rows, Weights};
 use super::value_iteration::{reachable, Optimum};
-use crate::product::{Product, ProductMode, Step};
+use crate::product::{Product, Step};
 
 /// The satisfaction half of a lexicographic optimum.
 #[derive(Clone, Debug)]
@@ -21,110 +22,6 @@ pub struct SatOptimum {
     pub q: Vec<f64>,
     /// Sweeps performed.
     pub sweeps: usize,
-}
-
-/// The pairs of the reachable product in compressed rows for one reward: Q(x, u) = `base`
-/// + Σ `weight` · V(`next`).
-struct Rows {
-    state: Vec<u32>,
-    q_index: Vec<usize>,
-    base: Vec<f64>,
-    start: Vec<usize>,
-    weight: Vec<f64>,
-    next: Vec<u32>,
-}
-
-impl Rows {
-    /// Rows of the pairs of `pairs` with each outcome's reward and discount from `rd`.
-    fn build(p: &Product, pairs: &[(u32, u32)], rd: impl Fn(&Step) -> (f64, f64)) -> Rows {
-        let mut r = Rows {
-            state: Vec::with_capacity(pairs.len()),
-            q_index: Vec::with_capacity(pairs.len()),
-            base: Vec::with_capacity(pairs.len()),
-            start: vec![0],
-            weight: Vec::new(),
-            next: Vec::new(),
-        };
-        for &(x, u) in pairs {
-            let mut base = 0.0;
-            for (pr, st) in p.outcomes(x, u) {
-                let (rew, d) = rd(&st);
-                base += pr * rew;
-                r.weight.push(pr * d);
-                r.next.push(st.next);
-            }
-            r.state.push(x);
-            r.q_index.push(p.row(x).0 + u as usize);
-            r.base.push(base);
-            r.start.push(r.next.len());
-        }
-        r
-    }
-
-    #[inline]
-    fn q(&self, i: usize, values: &[f64]) -> f64 {
-        let (a, b) = (self.start[i], self.start[i + 1]);
-        let mut v = self.base[i];
-        for (w, nx) in self.weight[a..b].iter().zip(&self.next[a..b]) {
-            v += w * values[*nx as usize];
-        }
-        v
-    }
-
-    /// Gauss–Seidel value iteration over the rows `keep` admits, from `values` (states
-    /// whose value is known are left as they are); returns values, Q (−∞ for the rows not
-    /// admitted), the sweeps done and the last sweep's largest change.
-    fn iterate(
-        &self,
-        mut values: Vec<f64>,
-        known: &[bool],
-        (pairs, keep): (usize, &[bool]),
-        tol: f64,
-        max_sweeps: usize,
-    ) -> (Vec<f64>, Vec<f64>, usize, f64) {
-        let mut q = vec![f64::NEG_INFINITY; pairs];
-        let mut sweeps = 0;
-        let mut residual = f64::INFINITY;
-        while sweeps < max_sweeps && residual > tol {
-            residual = 0.0;
-            let mut i = 0;
-            while i < self.state.len() {
-                let x = self.state[i];
-                let mut best = f64::NEG_INFINITY;
-                let fixed = known[x as usize];
-                while i < self.state.len() && self.state[i] == x {
-                    if keep[i] {
-                        let v = self.q(i, &values);
-                        q[self.q_index[i]] = v;
-                        best = best.max(v);
-                    }
-                    i += 1;
-                }
-                if best > f64::NEG_INFINITY && !fixed {
-                    residual = residual.max((best - values[x as usize]).abs());
-                    values[x as usize] = best;
-                }
-            }
-            sweeps += 1;
-        }
-        (values, q, sweeps, residual)
-    }
-}
-
-/// The reachable state-action pairs, by state.
-fn live_pairs(p: &Product, starts: &[u32]) -> Vec<(u32, u32)> {
-    let live = reachable(p, starts);
-    let standard = p.mode == ProductMode::Standard;
-    let mut pairs = Vec::new();
-    for x in (0..p.num_states()).filter(|&x| live[x as usize]) {
-        let (_, len) = p.row(x);
-        for u in 0..len as u32 {
-            if !standard || p.allowed(x, u) {
-                pairs.push((x, u));
-            }
-        }
-    }
-    pairs
 }
 
 /// Actions whose satisfaction Q* is within this (relative) of the best count as keeping it.
@@ -178,28 +75,26 @@ pub fn lexicographic_optimum(
     sat: SatValue,
 ) -> Result<(Optimum, SatOptimum), AnalysisError> {
     let (n, np) = (p.num_states() as usize, p.num_pairs());
-    let pairs = live_pairs(p, starts);
-    let sat_rows = Rows::build(p, &pairs, |st| sat.reward(p, st));
-    let all = vec![true; pairs.len()];
+    let live = reachable(p, starts);
+    // One enumeration of the product for both stages.
+    let (rows, [sw, rw]) =
+        Rows::build(p, &live, |st| [sat.reward(p, st), (st.reward, st.discount)]);
     let sat_res = sat.residual(p, tol);
     let known = sure_states(p, starts, sat)?;
-    let init = known.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
-    let (sv, sq, s_sweeps, s_res) = sat_rows.iterate(init, &known, (np, &all), sat_res, max_sweeps);
-    let near_best: Vec<bool> = pairs
-        .iter()
-        .map(|&(x, u)| {
-            near(
-                sq[p.row(x).0 + u as usize],
-                sv[x as usize],
-                SAT_ACTION_TOLERANCE,
-            )
+    let mut sv: Vec<f64> = known.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
+    let (s_sweeps, s_res) = rows.iterate(&sw, &mut sv, (Some(&known), None), sat_res, max_sweeps);
+    let sq = rows.q_table(&sw, &sv, None, (np, f64::NEG_INFINITY));
+    let near_best: Vec<bool> = (0..rows.len())
+        .map(|i| {
+            let x = rows.state[i] as usize;
+            near(sq[rows.q_index[i]], sv[x], SAT_ACTION_TOLERANCE)
         })
         .collect();
-    let keep = progress(&sat_rows, n, &near_best, &known, &sv);
-    drop(sat_rows);
-    let rows = Rows::build(p, &pairs, |st| (st.reward, st.discount));
-    let none = vec![false; n];
-    let (values, q, sweeps, res) = rows.iterate(vec![0.0; n], &none, (np, &keep), tol, max_sweeps);
+    let keep = progress(&rows, &sw, n, &near_best, (&known, &sv));
+    drop(sw);
+    let mut values = vec![0.0; n];
+    let (sweeps, res) = rows.iterate(&rw, &mut values, (None, Some(&keep)), tol, max_sweeps);
+    let q = rows.q_table(&rw, &values, Some(&keep), (np, f64::NEG_INFINITY));
     let sat_q = sq
         .iter()
         .map(|&v| if v.is_finite() { v } else { 0.0 })
@@ -227,12 +122,18 @@ pub fn lexicographic_optimum(
 /// for reachability strategies: number the states by their distance to the sure states over
 /// the satisfaction-optimal pairs (a backward search), and where the value is positive keep
 /// only the pairs with a successor strictly closer.
-fn progress(rows: &Rows, n: usize, near_best: &[bool], known: &[bool], sv: &[f64]) -> Vec<bool> {
+fn progress(
+    rows: &Rows,
+    w: &Weights,
+    n: usize,
+    near_best: &[bool],
+    (known, sv): (&[bool], &[f64]),
+) -> Vec<bool> {
     // Reverse edges of the near-best pairs, by successor (CSR).
     let mut count = vec![0u32; n + 1];
     for i in (0..rows.state.len()).filter(|&i| near_best[i]) {
         for k in rows.start[i]..rows.start[i + 1] {
-            if rows.weight[k] > 0.0 {
+            if w.weight[k] > 0.0 {
                 count[rows.next[k] as usize + 1] += 1;
             }
         }
@@ -244,7 +145,7 @@ fn progress(rows: &Rows, n: usize, near_best: &[bool], known: &[bool], sv: &[f64
     let mut rev = vec![0u32; count[n] as usize];
     for i in (0..rows.state.len()).filter(|&i| near_best[i]) {
         for k in rows.start[i]..rows.start[i + 1] {
-            if rows.weight[k] > 0.0 {
+            if w.weight[k] > 0.0 {
                 let y = rows.next[k] as usize;
                 rev[fill[y] as usize] = i as u32;
                 fill[y] += 1;
@@ -271,7 +172,7 @@ fn progress(rows: &Rows, n: usize, near_best: &[bool], known: &[bool], sv: &[f64
             let x = rows.state[i] as usize;
             let closer = || {
                 (rows.start[i]..rows.start[i + 1])
-                    .any(|k| rows.weight[k] > 0.0 && dist[rows.next[k] as usize] < dist[x])
+                    .any(|k| w.weight[k] > 0.0 && dist[rows.next[k] as usize] < dist[x])
             };
             near_best[i] && (known[x] || sv[x] <= 0.0 || dist[x] == u32::MAX || closer())
         })

@@ -16,6 +16,7 @@ mod mean_payoff;
 mod mec;
 mod optimum;
 mod reach;
+mod rows;
 mod value_iteration;
 
 pub use error::AnalysisError;

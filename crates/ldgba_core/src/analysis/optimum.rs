@@ -194,12 +194,12 @@ fn optimal_action_agreement(
         if (u as usize) < len && near(x, u) {
             good += 1;
         }
-        for (_, st) in p.outcomes(x, best) {
+        p.for_each_outcome(x, best, |_, st| {
             if !seen[st.next as usize] {
                 seen[st.next as usize] = true;
                 stack.push(st.next);
             }
-        }
+        });
     }
     (good, total)
 }

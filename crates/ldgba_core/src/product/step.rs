@@ -517,6 +517,16 @@ impl Product {
 
     /// All outcomes of action `u` in `x` with their probabilities (for exact analysis).
     pub fn outcomes(&self, x: u32, u: u32) -> Vec<(f64, Step)> {
+        let mut out = Vec::new();
+        self.for_each_outcome(x, u, |pr, st| out.push((pr, st)));
+        out
+    }
+
+    /// Call `f(probability, step)` for every outcome of action `u` in `x`, in the order of
+    /// [`Product::outcomes`], without allocating: the exact analysis enumerates millions of
+    /// pairs.
+    #[inline]
+    pub fn for_each_outcome(&self, x: u32, u: u32, mut f: impl FnMut(f64, Step)) {
         let (sl, q, frontier) = self.decode_raw(x);
         let to_step = |mv: Moved| Step {
             next: self.encode_sl(mv.sl, mv.q, mv.frontier),
@@ -528,17 +538,16 @@ impl Product {
             terminal: mv.terminal,
         };
         if self.is_dead_sl(sl) {
-            return vec![(1.0, to_step(self.terminal_effect(sl, q, frontier)))];
+            return f(1.0, to_step(self.terminal_effect(sl, q, frontier)));
         }
         let s = self.sl_state[sl as usize] as usize;
         let na = self.act_start[s + 1] - self.act_start[s];
         let nm = self.n_moves(q);
         if u >= na * nm {
-            return vec![(1.0, to_step(self.jump_effect(sl, q, frontier, u - na * nm)))];
+            return f(1.0, to_step(self.jump_effect(sl, q, frontier, u - na * nm)));
         }
         let c = (self.act_start[s] + u / nm) as usize;
         let effect = self.edge_effect(sl, q, frontier, u % nm);
-        let mut out = Vec::new();
         let (a, b) = (self.succ_start[c] as usize, self.succ_start[c + 1] as usize);
         for i in a..b {
             let p_s = prob_of(&self.succ_cum, a, i);
@@ -546,16 +555,13 @@ impl Product {
             let (la, lb) = (self.lab_start[s2] as usize, self.lab_start[s2 + 1] as usize);
             for j in la..lb {
                 let p_l = prob_of(&self.lab_cum, la, j);
-                out.push((
-                    p_s * p_l,
-                    to_step(Moved {
-                        sl: self.next_sl(sl, j as u32),
-                        ..effect
-                    }),
-                ));
+                let mv = Moved {
+                    sl: self.next_sl(sl, j as u32),
+                    ..effect
+                };
+                f(p_s * p_l, to_step(mv));
             }
         }
-        out
     }
 }
 

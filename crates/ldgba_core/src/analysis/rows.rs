@@ -1,0 +1,237 @@
+//! The state-action pairs of a product in compressed sparse rows, built once per analysis
+//! and read by every value iteration on it (the optimum, both stages of the lexicographic
+//! optimum, policy evaluation): Q(x, u) = `base` + `stay` · V(x) + Σ `weight` · V(`next`).
+//!
+//! The successors are stored once, the rewards per objective ([`Weights`]), so the two
+//! stages of the lexicographic optimum share one enumeration of the product. Each row's
+//! self-loop is kept apart (`stay`) so that a sweep solves it exactly ([`settle`]): an
+//! accepting sink that loops with discount γ would otherwise take log(tol)/log(γ) sweeps.
+
+use crate::product::{Product, ProductMode, Step};
+
+/// The rows of the pairs, grouped by state, and their successors other than the state itself.
+#[derive(Default)]
+pub(crate) struct Rows {
+    /// The state of each row.
+    pub state: Vec<u32>,
+    /// The Q-table index of each row.
+    pub q_index: Vec<usize>,
+    /// Row `i`'s successors are `next[start[i]..start[i + 1]]`.
+    pub start: Vec<usize>,
+    /// Successors (a state's own index never: that is `stay`).
+    pub next: Vec<u32>,
+    /// The rows of group `g` (one state) are `group[g]..group[g + 1]`.
+    pub group: Vec<usize>,
+}
+
+/// One objective on [`Rows`]: its expected reward, self-loop weight and successor weights.
+#[derive(Default)]
+pub(crate) struct Weights {
+    /// Σ p · r per row.
+    pub base: Vec<f64>,
+    /// Σ p · γ of the outcomes that stay in the row's state.
+    pub stay: Vec<f64>,
+    /// p · γ per successor, aligned with [`Rows::next`].
+    pub weight: Vec<f64>,
+}
+
+impl Rows {
+    /// The rows of every pair of the states `live` marks (a standard product: only the
+    /// allowed pairs), states ascending, with `K` objectives: `rd(step)[k]` is an outcome's
+    /// reward and discount for objective `k`.
+    pub fn build<const K: usize>(
+        p: &Product,
+        live: &[bool],
+        rd: impl Fn(&Step) -> [(f64, f64); K],
+    ) -> (Rows, [Weights; K]) {
+        let standard = p.mode == ProductMode::Standard;
+        let mut rows = Rows::default();
+        let mut w: [Weights; K] = std::array::from_fn(|_| Weights::default());
+        for x in (0..p.num_states()).filter(|&x| live[x as usize]) {
+            let (off, len) = p.row(x);
+            for u in 0..len as u32 {
+                if !standard || p.allowed(x, u) {
+                    rows.push(p, (x, u), off + u as usize, &mut w, &rd);
+                }
+            }
+        }
+        (rows, w)
+    }
+
+    /// Append the row of pair (x, u) with Q-table index `qi`.
+    pub fn push<const K: usize>(
+        &mut self,
+        p: &Product,
+        (x, u): (u32, u32),
+        qi: usize,
+        w: &mut [Weights; K],
+        rd: &impl Fn(&Step) -> [(f64, f64); K],
+    ) {
+        if self.start.is_empty() {
+            self.start.push(0);
+            self.group.push(0);
+        }
+        if self.state.last().is_some_and(|&last| last != x) {
+            self.group.push(self.state.len());
+        }
+        let (mut base, mut stay) = ([0.0; K], [0.0; K]);
+        let next = &mut self.next;
+        p.for_each_outcome(x, u, |pr, st| {
+            let r = rd(&st);
+            let own = st.next == x;
+            if !own {
+                next.push(st.next);
+            }
+            for k in 0..K {
+                base[k] += pr * r[k].0;
+                if own {
+                    stay[k] += pr * r[k].1;
+                } else {
+                    w[k].weight.push(pr * r[k].1);
+                }
+            }
+        });
+        for k in 0..K {
+            w[k].base.push(base[k]);
+            w[k].stay.push(stay[k]);
+        }
+        self.state.push(x);
+        self.q_index.push(qi);
+        self.start.push(self.next.len());
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.state.len()
+    }
+
+    /// Number of groups (states with a row).
+    fn groups(&self) -> usize {
+        if self.state.is_empty() {
+            0
+        } else {
+            self.group.len()
+        }
+    }
+
+    /// The rows of group `g`.
+    fn group_rows(&self, g: usize) -> std::ops::Range<usize> {
+        let end = self.group.get(g + 1).copied().unwrap_or(self.state.len());
+        self.group[g]..end
+    }
+
+    /// Q of row `i` under `w` without its self-loop term.
+    #[inline]
+    pub fn c(&self, w: &Weights, i: usize, values: &[f64]) -> f64 {
+        let (a, b) = (self.start[i], self.start[i + 1]);
+        let mut v = w.base[i];
+        for (wk, nx) in w.weight[a..b].iter().zip(&self.next[a..b]) {
+            v += wk * values[*nx as usize];
+        }
+        v
+    }
+
+    /// Gauss–Seidel sweeps of V(x) = max over the rows of x that `keep` admits (all without
+    /// it) until a sweep changes no value by more than `tol` or `max_sweeps` ran; states
+    /// `known` marks, and states without an admitted row, keep their value. Returns the sweeps
+    /// and the last sweep's largest change.
+    pub fn iterate(
+        &self,
+        w: &Weights,
+        values: &mut [f64],
+        (known, keep): (Option<&[bool]>, Option<&[bool]>),
+        tol: f64,
+        max_sweeps: usize,
+    ) -> (usize, f64) {
+        let (mut sweeps, mut residual) = (0, f64::INFINITY);
+        while sweeps < max_sweeps && residual > tol {
+            residual = 0.0;
+            for g in 0..self.groups() {
+                let rows = self.group_rows(g);
+                let x = self.state[rows.start] as usize;
+                if known.is_some_and(|k| k[x]) {
+                    continue;
+                }
+                let old = values[x];
+                let best = rows
+                    .filter(|&i| keep.is_none_or(|k| k[i]))
+                    .map(|i| settle(self.c(w, i, values), w.stay[i], old))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                if best > f64::NEG_INFINITY {
+                    residual = residual.max((best - old).abs());
+                    values[x] = best;
+                }
+            }
+            sweeps += 1;
+        }
+        (sweeps, residual)
+    }
+
+    /// The Q-table of `values`: Q of every admitted row, `fill` elsewhere (`pairs` entries).
+    pub fn q_table(
+        &self,
+        w: &Weights,
+        values: &[f64],
+        keep: Option<&[bool]>,
+        (pairs, fill): (usize, f64),
+    ) -> Vec<f64> {
+        let mut q = vec![fill; pairs];
+        for i in (0..self.len()).filter(|&i| keep.is_none_or(|k| k[i])) {
+            let x = self.state[i] as usize;
+            q[self.q_index[i]] = self.c(w, i, values) + w.stay[i] * values[x];
+        }
+        q
+    }
+}
+
+/// Row `i`'s part of the value of its state when the row is worth `c` without its self-loop
+/// of weight `stay`, the other states' values fixed. The fixed point of V = max_i (c_i +
+/// stay_i · V) is max_i c_i / (1 − stay_i) when every stay_i < 1 (each line crosses the
+/// diagonal once, and the maximum of increasing lines with slopes below 1 crosses it at the
+/// largest crossing). A row that stays with weight 1 (no discount, no exit) keeps the plain
+/// Gauss–Seidel update from the current value `old`.
+#[inline]
+pub(crate) fn settle(c: f64, stay: f64, old: f64) -> f64 {
+    if stay == 0.0 {
+        c
+    } else if stay < 1.0 - 1e-12 {
+        c / (1.0 - stay)
+    } else {
+        c + stay * old
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::settle;
+
+    /// Solving a state's self-loops at once gives the fixed point the plain Gauss–Seidel
+    /// update V ← max_i (c_i + stay_i · V) converges to.
+    #[test]
+    fn settle_is_the_fixed_point_of_the_plain_update() {
+        let cases: [(&[f64], &[f64]); 4] = [
+            (&[0.3, 0.1], &[0.9, 0.99]),
+            (&[0.0, 0.5], &[0.0, 0.5]),
+            (&[1.0, 0.2, 0.7], &[0.5, 0.95, 0.0]),
+            (&[-0.5, -0.1], &[0.8, 0.3]),
+        ];
+        for (c, stay) in cases {
+            let solved = c
+                .iter()
+                .zip(stay)
+                .map(|(&ci, &s)| settle(ci, s, 0.0))
+                .fold(f64::NEG_INFINITY, f64::max);
+            let mut v = 0.0f64;
+            for _ in 0..100_000 {
+                v = c
+                    .iter()
+                    .zip(stay)
+                    .map(|(ci, s)| ci + s * v)
+                    .fold(f64::NEG_INFINITY, f64::max);
+            }
+            assert!((solved - v).abs() < 1e-9, "{c:?} {stay:?}: {solved} vs {v}");
+        }
+        // A row with weight 1 on itself keeps the plain update.
+        assert_eq!(settle(0.0, 1.0, 0.25), 0.25);
+    }
+}
