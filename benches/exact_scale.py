@@ -65,7 +65,7 @@ def main() -> None:
     feas = timed("feasibility", lambda: feasibility(mdp, aut))
     print(
         f"product states {product.num_states}, p_exact {ev.p_exact:.12g}, "
-        f"optimal_value {opt['optimal_value']:.12g}, gap {opt['gap']:.3g}, "
+        f"optimal_value {opt['optimal_value']:.12g}, gap {opt['gap']:.3g}, sweeps {opt['sweeps']}, "
         f"fraction_optimal {opt['fraction_optimal_actions']:.6g}, "
         f"max_p_phi {feas.max_p_phi:.12g}, optimal policy actions sum {int(sum(best.actions))}"
     )

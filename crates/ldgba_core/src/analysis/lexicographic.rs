@@ -9,6 +9,7 @@
 use super::error::AnalysisError;
 use super::explicit::{explicit_product, DEFAULT_MAX_STATES};
 use super::mec::mec_decomposition_where;
+use super::prob01::{prob01, Reverse};
 use super::rows::{Rows, Weights};
 use super::value_iteration::{reachable, Optimum};
 use crate::product::{Product, Step};
@@ -80,8 +81,16 @@ pub fn lexicographic_optimum(
     let (rows, [sw, rw]) =
         Rows::build(p, &live, |st| [sat.reward(p, st), (st.reward, st.discount)]);
     let sat_res = sat.residual(p, tol);
-    let known = sure_states(p, starts, sat)?;
-    let mut sv: Vec<f64> = known.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
+    let sure = sure_states(p, starts, sat)?;
+    let (one, known) = if sat == SatValue::Probability {
+        // Pr(φ) = 1 and Pr(φ) = 0 from the graph alone: the sweeps only run in between.
+        let (one, zero) = prob01(&rows, &sw, &sure);
+        let known = one.iter().zip(&zero).map(|(&a, &b)| a || b).collect();
+        (one, known)
+    } else {
+        (sure.clone(), sure.clone())
+    };
+    let mut sv: Vec<f64> = one.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
     let (s_sweeps, s_res) = rows.iterate(&sw, &mut sv, (Some(&known), None), sat_res, max_sweeps);
     let sq = rows.q_table(&sw, &sv, None, (np, f64::NEG_INFINITY));
     let near_best: Vec<bool> = (0..rows.len())
@@ -90,7 +99,7 @@ pub fn lexicographic_optimum(
             near(sq[rows.q_index[i]], sv[x], SAT_ACTION_TOLERANCE)
         })
         .collect();
-    let keep = progress(&rows, &sw, n, &near_best, (&known, &sv));
+    let keep = progress(&rows, &sw, n, &near_best, (&sure, &sv));
     drop(sw);
     let mut values = vec![0.0; n];
     let (sweeps, res) = rows.iterate(&rw, &mut values, (None, Some(&keep)), tol, max_sweeps);
@@ -127,40 +136,18 @@ fn progress(
     w: &Weights,
     n: usize,
     near_best: &[bool],
-    (known, sv): (&[bool], &[f64]),
+    (sure, sv): (&[bool], &[f64]),
 ) -> Vec<bool> {
-    // Reverse edges of the near-best pairs, by successor (CSR).
-    let mut count = vec![0u32; n + 1];
-    for i in (0..rows.state.len()).filter(|&i| near_best[i]) {
-        for k in rows.start[i]..rows.start[i + 1] {
-            if w.weight[k] > 0.0 {
-                count[rows.next[k] as usize + 1] += 1;
-            }
-        }
-    }
-    for y in 0..n {
-        count[y + 1] += count[y];
-    }
-    let mut fill = count.clone();
-    let mut rev = vec![0u32; count[n] as usize];
-    for i in (0..rows.state.len()).filter(|&i| near_best[i]) {
-        for k in rows.start[i]..rows.start[i + 1] {
-            if w.weight[k] > 0.0 {
-                let y = rows.next[k] as usize;
-                rev[fill[y] as usize] = i as u32;
-                fill[y] += 1;
-            }
-        }
-    }
+    let rev = Reverse::new(rows, w, n, |i| near_best[i]);
     let mut dist = vec![u32::MAX; n];
     let mut queue: std::collections::VecDeque<u32> =
-        (0..n as u32).filter(|&x| known[x as usize]).collect();
+        (0..n as u32).filter(|&x| sure[x as usize]).collect();
     for &x in &queue {
         dist[x as usize] = 0;
     }
     while let Some(y) = queue.pop_front() {
-        for &i in &rev[count[y as usize] as usize..count[y as usize + 1] as usize] {
-            let x = rows.state[i as usize] as usize;
+        for i in rev.rows_into(y) {
+            let x = rows.state[i] as usize;
             if dist[x] == u32::MAX && sv[x] > 0.0 {
                 dist[x] = dist[y as usize] + 1;
                 queue.push_back(x as u32);
@@ -174,7 +161,7 @@ fn progress(
                 (rows.start[i]..rows.start[i + 1])
                     .any(|k| w.weight[k] > 0.0 && dist[rows.next[k] as usize] < dist[x])
             };
-            near_best[i] && (known[x] || sv[x] <= 0.0 || dist[x] == u32::MAX || closer())
+            near_best[i] && (sure[x] || sv[x] <= 0.0 || dist[x] == u32::MAX || closer())
         })
         .collect()
 }

@@ -15,6 +15,7 @@ mod lexicographic;
 mod mean_payoff;
 mod mec;
 mod optimum;
+mod prob01;
 mod reach;
 mod rows;
 mod value_iteration;
