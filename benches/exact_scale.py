@@ -13,7 +13,9 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 from ldgba_rl import (
     MDP,
@@ -36,7 +38,10 @@ def load(path: Path) -> MDP:
     return MDP.from_prism(str(path))
 
 
-def timed(what: str, f):  # type: ignore[no-untyped-def]
+T = TypeVar("T")
+
+
+def timed(what: str, f: Callable[[], T]) -> T:
     """Run `f`, print its seconds, return its result."""
     t = time.perf_counter()
     out = f()
