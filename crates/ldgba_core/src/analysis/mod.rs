@@ -15,7 +15,9 @@ mod lexicographic;
 mod mean_payoff;
 mod mec;
 mod optimum;
+mod prob01;
 mod reach;
+mod rows;
 mod value_iteration;
 
 pub use error::AnalysisError;
