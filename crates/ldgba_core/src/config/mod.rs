@@ -111,7 +111,7 @@ params! {
     Train random_start: bool = true, Range::Bool;
     /// Probability that an exploratory action is drawn among the zero-cost actions only.
     Train zero_cost_exploration: f64 = 0.5, Range::Unit;
-    /// Also update every other automaton state and edge (at the run's frontier) after each real move.
+    /// Also update every other automaton state, frontier and edge after each real move.
     Train counterfactual: bool = true, Range::Bool;
     /// Initial value of every Q entry (above 0: optimistic, drives exploration to far states).
     Train q_init: f64 = 0.0, Range::Finite;

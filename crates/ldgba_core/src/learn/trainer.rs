@@ -33,9 +33,8 @@ pub struct TrainConfig {
     /// Seed of the run's random stream.
     pub seed: u64,
     /// Counterfactual updates: after each real move, also update every other (automaton
-    /// state, edge) at the run's frontier with the same MDP action and sampled successor
-    /// (sound because the MDP's transition does not depend on them; Toro Icarte et al.,
-    /// JAIR 2022).
+    /// state, frontier, edge) with the same MDP action and sampled successor (sound because
+    /// the MDP's transition does not depend on them; Toro Icarte et al., JAIR 2022).
     #[serde(default)]
     pub counterfactual: bool,
     /// Initial value of every Q entry (optimistic when above the values reachable).

@@ -1,19 +1,17 @@
-//! Counterfactual updates: one real MDP transition teaches every automaton state and edge
-//! that could have taken the same MDP action from the same (state, label), at the run's
-//! frontier.
+//! Counterfactual updates: one real MDP transition teaches every automaton state, frontier
+//! and edge that could have taken the same MDP action from the same (state, label).
 //!
 //! The product's MDP part does not depend on the automaton part, so the sampled successor
 //! `(s', l')` is a sample for all of them; only the automaton move (deterministic given the
-//! edge) and the reward differ. ε-jumps are left to the real steps. Other frontiers would be
-//! sound too, but there are up to 2^sets of them: on case 1 they made a step 16× dearer.
+//! edge) and the reward differ. ε-jumps are left to the real steps.
 
 use super::{Trainer, Update};
 use crate::product::Product;
 use rand::Rng;
 
 impl Trainer {
-    /// Update every (q', edge) at frontier `fr` other than the real one with MDP action
-    /// `u / nm(q)` from `sl` to the sampled `sl2`; returns the number of updates.
+    /// Update every (q', T', edge) other than the real one with MDP action `u / nm(q)` from
+    /// `sl` to the sampled `sl2`; returns the number of updates.
     pub(super) fn counterfactual<const LEX: bool, R: Rng>(
         &mut self,
         p: &Product,
@@ -32,33 +30,36 @@ impl Trainer {
         let mut count = 0;
         for q2 in 0..p.num_automaton_states() {
             let nm2 = p.n_moves(q2);
-            let (x, off, len) = p.locate(sl, q2, fr);
-            for m in 0..nm2 {
-                let u2 = action * nm2 + m;
-                if q2 == q && u2 == u {
-                    continue;
+            for t in 0..p.n_t {
+                let fr2 = p.frontier_of(t);
+                let (x, off, len) = p.locate(sl, q2, fr2);
+                for m in 0..nm2 {
+                    let u2 = action * nm2 + m;
+                    if q2 == q && fr2 == fr && u2 == u {
+                        continue;
+                    }
+                    let mv = p.edge_effect(sl, q2, fr2, m);
+                    if standard && mv.cost > 0 {
+                        continue;
+                    }
+                    let (x2, off2, len2) = p.locate(sl2, mv.q, mv.frontier);
+                    let target = mv.reward + mv.discount * self.vmax[x2 as usize];
+                    let sat_target = if LEX {
+                        self.sat_target(p, &mv, (x2, off2, len2))
+                    } else {
+                        0.0
+                    };
+                    let up = Update {
+                        x,
+                        off,
+                        len,
+                        u: u2,
+                        target,
+                        sat_target,
+                    };
+                    self.update::<LEX, _>(p, up, standard, rng);
+                    count += 1;
                 }
-                let mv = p.edge_effect(sl, q2, fr, m);
-                if standard && mv.cost > 0 {
-                    continue;
-                }
-                let next = p.locate(sl2, mv.q, mv.frontier);
-                let target = mv.reward + mv.discount * self.vmax[next.0 as usize];
-                let sat_target = if LEX {
-                    self.sat_target(p, &mv, next)
-                } else {
-                    0.0
-                };
-                let up = Update {
-                    x,
-                    off,
-                    len,
-                    u: u2,
-                    target,
-                    sat_target,
-                };
-                self.update::<LEX, _>(p, up, standard, rng);
-                count += 1;
             }
         }
         count
