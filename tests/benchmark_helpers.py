@@ -14,3 +14,14 @@ def die_on_pair_named_die(task: Task) -> dict[str, Any]:
     if task.pair.id == "die":
         os._exit(3)
     return run_task(task)
+
+
+def note_pid_and_sleep(task: Task) -> dict[str, Any]:
+    """Write this worker's pid beside the pair's model file, then sleep (a run that would
+    take minutes)."""
+    import time
+    from pathlib import Path
+
+    (Path(task.pair.model_file).parent / f"pid-{os.getpid()}").write_text("")
+    time.sleep(120)
+    return run_task(task)

@@ -228,3 +228,46 @@ def test_a_dead_worker_is_recorded_as_an_error(tmp_path: Path) -> None:
     assert sorted(by_id) == ["die", "ok1", "ok2"] and len(records) == 3
     assert by_id["die"]["status"] == "error" and "worker process died" in by_id["die"]["error"]
     assert by_id["ok1"]["status"] == by_id["ok2"]["status"] == "ok"
+
+
+def _alive(pid: int) -> bool:
+    """Whether process `pid` still runs (a zombie waiting to be reaped does not)."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    return "\nState:\tZ" not in status
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads process states from /proc")
+def test_sigterm_ends_the_workers_too(tmp_path: Path) -> None:
+    import signal
+    import sys
+    import time
+
+    model = tmp_path / "choice.json"
+    model.write_text(json.dumps(CHOICE))
+    script = (
+        "import sys; sys.path.insert(0, sys.argv[1])\n"
+        "from benchmark_helpers import note_pid_and_sleep\n"
+        "from ldgba_rl.benchmark import Budget, Pair, Task\n"
+        "from ldgba_rl.benchmark.runner import execute\n"
+        "pairs = [Pair(id=f'p{i}', formula='F a', model='choice', model_file=sys.argv[2])"
+        " for i in range(2)]\n"
+        "try:\n"
+        "    execute([Task(p, 0, Budget(steps=10)) for p in pairs], 2, print,"
+        " run=note_pid_and_sleep)\n"
+        "except KeyboardInterrupt:\n"
+        "    sys.exit(130)\n")
+    proc = subprocess.Popen([sys.executable, "-c", script, str(ROOT / "tests"), str(model)])
+    deadline = time.monotonic() + 60
+    while len(list(tmp_path.glob("pid-*"))) < 2 and time.monotonic() < deadline:
+        time.sleep(0.1)
+    pids = [int(p.name[4:]) for p in tmp_path.glob("pid-*")]
+    assert len(pids) == 2 and all(_alive(pid) for pid in pids)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=30) == 130
+    deadline = time.monotonic() + 10
+    while any(_alive(pid) for pid in pids) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(_alive(pid) for pid in pids)

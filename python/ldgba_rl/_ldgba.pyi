@@ -197,6 +197,7 @@ class _TrainParams(TypedDict, total=False):
     random_start: bool
     zero_cost_exploration: float
     counterfactual: bool
+    counterfactual_cap: int
     q_init: float
     sat_tolerance: float
 

@@ -79,3 +79,29 @@ fn the_standard_product_only_learns_allowed_moves() {
         }
     }
 }
+
+#[test]
+fn the_cap_narrows_the_counterfactual_scope() {
+    // Case 1: 1 automaton state × 7 frontiers × 8 edges = 56 updates per step at most.
+    let p = case1(ProductMode::Relaxed);
+    let per_step = |cap: u64| {
+        let cfg = TrainConfig {
+            episodes: 20,
+            horizon: 50,
+            counterfactual: true,
+            counterfactual_cap: cap,
+            ..TrainConfig::default()
+        };
+        let mut t = Trainer::new(p.clone(), cfg).unwrap();
+        t.run(u64::MAX);
+        (t.updates_done(), t.steps_done())
+    };
+    let (u, s) = per_step(56);
+    assert_eq!(u, s * 56);
+    // Above the cap over all frontiers: the run's frontier only (8 edges, itself included).
+    let (u, s) = per_step(55);
+    assert_eq!(u, s * 8);
+    // Above even that: none.
+    let (u, s) = per_step(7);
+    assert_eq!(u, s);
+}

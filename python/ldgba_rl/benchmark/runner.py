@@ -13,6 +13,7 @@ import logging
 import multiprocessing as mp
 import os
 import signal
+import threading
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -135,11 +136,18 @@ Run = Callable[[Task], dict[str, Any]]
 """What a worker does with a task (:func:`run_task`; a module-level function, for pickling)."""
 
 
+def _sigterm_as_interrupt(signum: int, frame: Any) -> None:
+    # `kill` ends the run like Ctrl-C: the workers are ended too, not left running alone.
+    raise KeyboardInterrupt
+
+
 def _in_pool(tasks: Sequence[Task], workers: int, record: Callable[[dict[str, Any]], None],
              run: Run) -> list[Task]:
     """Run `tasks` on `workers` processes; returns those lost to a dead worker process."""
     executor = ProcessPoolExecutor(workers, mp_context=_context(), initializer=_ignore_sigint)
     lost: list[Task] = []
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _sigterm_as_interrupt) if main else None
     try:
         futures: dict[Future[dict[str, Any]], Task] = {
             executor.submit(run, t): t for t in tasks}
@@ -151,6 +159,9 @@ def _in_pool(tasks: Sequence[Task], workers: int, record: Callable[[dict[str, An
     except BaseException:
         _terminate(executor)
         raise
+    finally:
+        if main:
+            signal.signal(signal.SIGTERM, previous)
     executor.shutdown(wait=True)
     return lost
 

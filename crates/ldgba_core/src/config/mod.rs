@@ -113,6 +113,8 @@ params! {
     Train zero_cost_exploration: f64 = 0.5, Range::Unit;
     /// Also update every other automaton state, frontier and edge after each real move.
     Train counterfactual: bool = true, Range::Bool;
+    /// Most counterfactual updates per step: above, only the run's frontier; above that, none.
+    Train counterfactual_cap: u64 = 64, Range::IntAtLeast(1);
     /// Initial value of every Q entry (above 0: optimistic, drives exploration to far states).
     Train q_init: f64 = 0.0, Range::Finite;
     /// Lexicographic reward: slack within which a learned satisfaction value counts as the best.
@@ -226,6 +228,7 @@ impl Params {
             zero_cost_exploration: self.zero_cost_exploration,
             seed: self.seed,
             counterfactual: self.counterfactual,
+            counterfactual_cap: self.counterfactual_cap,
             q_init: self.q_init,
             sat_tolerance: self.sat_tolerance,
         }
@@ -241,6 +244,7 @@ impl Params {
         self.zero_cost_exploration = c.zero_cost_exploration;
         self.seed = c.seed;
         self.counterfactual = c.counterfactual;
+        self.counterfactual_cap = c.counterfactual_cap;
         self.q_init = c.q_init;
         self.sat_tolerance = c.sat_tolerance;
     }

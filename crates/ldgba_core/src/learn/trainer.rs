@@ -11,6 +11,7 @@ use std::sync::Arc;
 
 mod checkpoint;
 mod counterfactual;
+pub use counterfactual::Scope;
 mod lexicographic;
 pub use checkpoint::{CheckpointError, CHECKPOINT_FORMAT, CHECKPOINT_VERSION};
 pub(crate) use lexicographic::lex_argmax;
@@ -37,6 +38,10 @@ pub struct TrainConfig {
     /// the MDP's transition does not depend on them; Toro Icarte et al., JAIR 2022).
     #[serde(default)]
     pub counterfactual: bool,
+    /// Most counterfactual updates per step ([`Scope`]): above it only the run's frontier
+    /// is updated counterfactually, and above that nothing.
+    #[serde(default = "default_counterfactual_cap")]
+    pub counterfactual_cap: u64,
     /// Initial value of every Q entry (optimistic when above the values reachable).
     #[serde(default)]
     pub q_init: f64,
@@ -44,6 +49,10 @@ pub struct TrainConfig {
     /// the best (the learned values are estimates).
     #[serde(default = "default_sat_tolerance")]
     pub sat_tolerance: f64,
+}
+
+fn default_counterfactual_cap() -> u64 {
+    crate::config::Params::default().counterfactual_cap
 }
 
 fn default_sat_tolerance() -> f64 {
@@ -68,6 +77,7 @@ impl TrainConfig {
             zero_cost_exploration: 0.0,
             seed,
             counterfactual: false,
+            counterfactual_cap: default_counterfactual_cap(),
             q_init: 0.0,
             sat_tolerance: default_sat_tolerance(),
         }
@@ -113,6 +123,8 @@ pub struct Trainer {
     q_sat: Vec<f64>,
     vsat: Vec<f64>,
     asat: Vec<u32>,
+    /// The counterfactual updates' scope, from the config and the product.
+    scope: Scope,
     alpha: Vec<f64>,
     rng: Pcg64Mcg,
     episode: u64,
@@ -164,7 +176,9 @@ impl Trainer {
         } else {
             (Vec::new(), Vec::new(), Vec::new())
         };
+        let scope = Scope::for_product(&product, cfg.counterfactual, cfg.counterfactual_cap);
         Ok(Trainer {
+            scope,
             rng,
             q,
             visits: vec![0; n],
@@ -316,7 +330,7 @@ impl Trainer {
                 },
             };
             self.update::<LEX, _>(p, step, standard, &mut rng);
-            if self.cfg.counterfactual && !mv.terminal {
+            if self.scope != Scope::Off && !mv.terminal {
                 extra +=
                     self.counterfactual::<LEX, _>(p, (sl, q, fr), u, mv.sl, standard, &mut rng);
             }

@@ -189,7 +189,9 @@ impl Trainer {
         let steps = v["steps"]
             .as_u64()
             .ok_or_else(|| fail("missing steps".into()))?;
+        let scope = super::Scope::for_product(&product, cfg.counterfactual, cfg.counterfactual_cap);
         Ok(Trainer {
+            scope,
             product,
             cfg,
             q,

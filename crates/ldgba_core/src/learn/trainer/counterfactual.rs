@@ -9,6 +9,37 @@ use super::{Trainer, Update};
 use crate::product::Product;
 use rand::Rng;
 
+/// Which other (automaton state, frontier, edge) triples a real move updates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scope {
+    /// None: one update per step.
+    Off,
+    /// Every automaton state and edge at the run's frontier.
+    Frontier,
+    /// Every automaton state, frontier and edge.
+    All,
+}
+
+impl Scope {
+    /// The widest scope whose updates per step stay within `cap` on product `p`: the
+    /// frontiers multiply the count (2^sets − 1 of them), and case 4a's 63 frontiers × 64
+    /// edges made a step 350× dearer than a plain one.
+    pub fn for_product(p: &Product, on: bool, cap: u64) -> Scope {
+        let edges: u64 = (0..p.num_automaton_states())
+            .map(|q| u64::from(p.n_moves(q)))
+            .sum();
+        if !on {
+            Scope::Off
+        } else if edges * u64::from(p.n_t) <= cap {
+            Scope::All
+        } else if edges <= cap {
+            Scope::Frontier
+        } else {
+            Scope::Off
+        }
+    }
+}
+
 impl Trainer {
     /// Update every (q', T', edge) other than the real one with MDP action `u / nm(q)` from
     /// `sl` to the sampled `sl2`; returns the number of updates.
@@ -28,10 +59,12 @@ impl Trainer {
         }
         let action = u / nm;
         let mut count = 0;
+        let all = self.scope == Scope::All;
+        let frontiers = if all { p.n_t } else { 1 };
         for q2 in 0..p.num_automaton_states() {
             let nm2 = p.n_moves(q2);
-            for t in 0..p.n_t {
-                let fr2 = p.frontier_of(t);
+            for t in 0..frontiers {
+                let fr2 = if all { p.frontier_of(t) } else { fr };
                 let (x, off, len) = p.locate(sl, q2, fr2);
                 for m in 0..nm2 {
                     let u2 = action * nm2 + m;
