@@ -151,7 +151,9 @@ def markdown(records: list[dict[str, Any]], settings: Mapping[str, Any],
                      + (", ".join(faithful["infeasible_unfaithful_attainable"]) or "none"))
     lines.append(f"- learned (p_exact ≥ max Pr(φ) − {TOLERANCE:g}, or where max Pr(φ) = 0 "
                  f"p_accept ≥ the maximal relaxed acceptance − {TOLERANCE:g} and a violation "
-                 f"rate ≤ the least violation + {TOLERANCE:g}; errors count as not learned): "
+                 f"rate ≤ the reference + {TOLERANCE:g}, the least violation where a "
+                 f"memoryless policy attains it, docs/benchmark.md; errors count as not "
+                 f"learned): "
                  f"{_pct(learned['learned'], learned['runs'])} runs")
     for seed, s in sorted(learned["per_seed"].items(), key=lambda kv: int(kv[0])):
         lines.append(f"  - seed {seed}: {_pct(s['learned'], s['runs'])}"
