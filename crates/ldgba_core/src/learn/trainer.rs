@@ -437,7 +437,7 @@ pub(crate) fn argmax<R: Rng>(p: &Product, x: u32, row: &[f64], standard: bool, r
 
 /// [`argmax`] over the actions `actions` yields (in increasing order, the same each call).
 #[inline]
-fn argmax_over<I, R>(row: &[f64], actions: impl Fn() -> I, rng: &mut R) -> u32
+pub(super) fn argmax_over<I, R>(row: &[f64], actions: impl Fn() -> I, rng: &mut R) -> u32
 where
     I: Iterator<Item = u32>,
     R: Rng,

@@ -154,22 +154,8 @@ where
             (top, sat_arg) = (row_sat[u as usize], u);
         }
     }
+    // The best second value among the near-best actions: the single-table rule on them.
     let near = |u: u32| row_sat[u as usize] >= top - tol;
-    let (mut best, mut arg, mut ties) = (f64::NEG_INFINITY, sat_arg, 0u32);
-    for u in actions().filter(|&u| near(u)) {
-        let v = row_q[u as usize];
-        if v > best {
-            (best, arg, ties) = (v, u, 1);
-        } else if v == best {
-            ties += 1;
-        }
-    }
-    if ties > 1 {
-        let k = rng.random_range(0..ties) as usize;
-        arg = actions()
-            .filter(|&u| near(u) && row_q[u as usize] == best)
-            .nth(k)
-            .unwrap_or(arg);
-    }
+    let arg = super::argmax_over(row_q, || actions().filter(|&u| near(u)), rng);
     (arg, sat_arg)
 }
