@@ -269,3 +269,60 @@ fn violation_cost_is_the_hamming_distance_to_the_guard() {
         assert!(checked > 0);
     }
 }
+
+/// Two states: `wait` loops in s0, `go` moves to s1, where `goal` holds for good.
+fn wait_or_go() -> Mdp {
+    let to = |next: u32| vec![Transition { next, prob: 1.0 }];
+    let choice = |action: u32, next: u32| Choice {
+        action,
+        transitions: to(next),
+    };
+    Mdp {
+        aps: vec!["goal".into()],
+        state_names: vec!["s0".into(), "s1".into()],
+        action_names: vec!["wait".into(), "go".into()],
+        choices: vec![vec![choice(0, 0), choice(1, 1)], vec![choice(0, 1)]],
+        labels: vec![vec![(0, 1.0)], vec![(1, 1.0)]],
+        initial: 0,
+    }
+}
+
+/// With no exploration at all, greedy ties are redrawn at every visit: `wait` and `go` tie
+/// at 0 in s0 until `go` has been tried, and waiting leaves the tie at 0, so a greedy rule
+/// that kept its first draw would wait forever on about half the seeds.
+#[test]
+fn greedy_ties_are_redrawn_at_every_visit() {
+    use ldgba_core::analysis::evaluate;
+    use ldgba_core::learn::Exploration;
+    use ldgba_core::product::RewardMode;
+    let aut = translate("F goal", &TranslateOptions::default()).unwrap();
+    for mode in [RewardMode::MultiDiscount, RewardMode::Lexicographic] {
+        let reward = RewardConfig {
+            mode,
+            ..RewardConfig::default()
+        };
+        let p = Product::new(
+            &wait_or_go(),
+            &aut,
+            ProductMode::Standard,
+            reward,
+            DEFAULT_MAX_PAIRS,
+        );
+        let p = Arc::new(p.unwrap());
+        for seed in 0..16 {
+            let cfg = TrainConfig {
+                episodes: 20,
+                horizon: 50,
+                seed,
+                exploration: Exploration::Constant(0.0),
+                random_start: false,
+                counterfactual: false,
+                ..TrainConfig::default()
+            };
+            let mut t = Trainer::new(p.clone(), cfg).unwrap();
+            t.run(u64::MAX);
+            let ev = evaluate(&t.greedy_policy(0)).unwrap();
+            assert_eq!(ev.p_exact, 1.0, "{mode:?}, seed {seed}");
+        }
+    }
+}
