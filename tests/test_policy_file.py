@@ -39,9 +39,10 @@ def test_a_policy_by_reference_reads_back_as_the_same_policy(
     np.testing.assert_array_equal(back.actions, saved)
     assert back.product.num_states == head["product"]["states"]
     assert back.product.num_pairs == head["product"]["pairs"]
-    # The core reader refuses the small file with a message naming the format it found.
+    # Policy.load reads it too; the core's reader of embedded files refuses it by name.
+    np.testing.assert_array_equal(Policy.load(folder / "policy.json").actions, saved)
     with pytest.raises(PolicyFileError, match=policy_file.REF_FORMAT):
-        Policy.load(folder / "policy.json")
+        Policy._load_embedded(folder / "policy.json")
 
 
 def test_an_embedded_policy_still_reads(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

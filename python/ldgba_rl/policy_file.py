@@ -100,7 +100,7 @@ def load(path: str | os.PathLike[str]) -> Policy:
     p = Path(path)
     head = _head(p)
     if head is None or head.get("format") != REF_FORMAT:
-        return Policy.load(p)
+        return Policy._load_embedded(p)
     version = head.get("version")
     if version != REF_VERSION:
         raise PolicyFileError(f"{p} is not a valid policy file: {REF_FORMAT} version {version!r} "

@@ -38,9 +38,19 @@ impl PyPolicy {
         core_call(py, "Policy.save", move || inner.save(&path))
     }
 
-    /// Read a policy file written by `save`; raises `PolicyFileError` naming the file.
+    /// Read a policy file of either kind (docs/formats.md): one written by `save`, or a run
+    /// folder's policy that references its model file; raises `PolicyFileError` naming the
+    /// file.
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
+        // The by-reference kind rebuilds its product through the scenario (Python glue).
+        let reader = py.import("ldgba_rl.policy_file")?.getattr("load")?;
+        Ok(reader.call1((path,))?.unbind())
+    }
+
+    /// Read a policy file written by `save` (the product embedded); `load` reads both kinds.
+    #[staticmethod]
+    fn _load_embedded(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let inner = core_call(py, "Policy.load", move || Policy::load(&path))?;
         Ok(PyPolicy { inner })
     }
