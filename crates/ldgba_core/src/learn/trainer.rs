@@ -118,12 +118,6 @@ pub struct Trainer {
     /// entries instead of two full rows.
     vmax: Vec<f64>,
     amax: Vec<u32>,
-    /// Whether the cached best may tie with another action: such a row's greedy action is
-    /// redrawn among its ties at every visit, as Mungojerrie does, instead of repeating the
-    /// first draw (a row left at 0 by updates that change nothing would otherwise keep one
-    /// random action for good; docs/performance.md). A superset of the rows that tie: a
-    /// redraw of a row without ties returns the cached best and draws no random number.
-    tied: Vec<bool>,
     /// Lexicographic reward only (else empty): the satisfaction Q-table, its row max and
     /// that max's action; `vmax`/`amax` then hold the lexicographic best.
     q_sat: Vec<f64>,
@@ -153,18 +147,16 @@ impl Trainer {
         let mut rng = Pcg64Mcg::seed_from_u64(cfg.seed);
         let standard = product.mode == ProductMode::Standard;
         let q = vec![cfg.q_init; n];
-        let (amax, tied): (Vec<u32>, Vec<bool>) = (0..product.num_states())
+        let amax: Vec<u32> = (0..product.num_states())
             .map(|x| {
                 let (off, len) = product.row(x);
                 if len == 0 {
-                    (0, false)
+                    0
                 } else {
-                    let (b, ties) =
-                        argmax_ties(&product, x, &q[off..off + len], standard, &mut rng);
-                    (b, ties > 1)
+                    argmax(&product, x, &q[off..off + len], standard, &mut rng)
                 }
             })
-            .unzip();
+            .collect();
         // A state without (allowed) actions has value 0 whatever Q starts at.
         let vmax: Vec<f64> = (0..product.num_states())
             .map(|x| {
@@ -192,7 +184,6 @@ impl Trainer {
             visits: vec![0; n],
             vmax,
             amax,
-            tied,
             q_sat,
             vsat,
             asat,
@@ -319,8 +310,6 @@ impl Trainer {
                 } else {
                     rng.random_range(0..len)
                 }
-            } else if self.tied[x as usize] {
-                self.redraw::<LEX, _>(p, (sl, q, x, off, len), standard, &mut rng)
             } else {
                 self.amax[x as usize]
             };
@@ -405,65 +394,15 @@ impl Trainer {
         let v = self.q[i] + a * (target - self.q[i]);
         self.q[i] = v;
         let xi = x as usize;
-        if v > self.vmax[xi] {
+        if v > self.vmax[xi] || (v == self.vmax[xi] && self.amax[xi] == u) {
             self.vmax[xi] = v;
             self.amax[xi] = u;
-            self.tied[xi] = false;
         } else if self.amax[xi] == u {
-            if v < self.vmax[xi] {
-                // The best action got worse: find the new best (ties at random).
-                self.rescan(p, (x, off, len), standard, rng);
-            }
-        } else if v == self.vmax[xi] {
-            self.tied[xi] = true;
-        }
-    }
-
-    /// Recompute the cached best of row `x` (ties at random) and whether it ties.
-    fn rescan<R: Rng>(
-        &mut self,
-        p: &Product,
-        (x, off, len): (u32, usize, u32),
-        standard: bool,
-        rng: &mut R,
-    ) {
-        let row = &self.q[off..off + len as usize];
-        let (b, ties) = argmax_ties(p, x, row, standard, rng);
-        let xi = x as usize;
-        self.amax[xi] = b;
-        self.vmax[xi] = row[b as usize];
-        self.tied[xi] = ties > 1;
-    }
-
-    /// The greedy action of a row whose best may tie: one action drawn uniformly (among the
-    /// zero-cost ones in a standard product), taken if it ties with the cached best (for
-    /// the lexicographic reward: also near-best in satisfaction), else the cached best. A
-    /// row that ties throughout, as every row does before its first reward, is then walked
-    /// uniformly at random, without the cost of a rescan per step.
-    #[inline]
-    fn redraw<const LEX: bool, R: Rng>(
-        &self,
-        p: &Product,
-        (sl, q, x, off, len): (u32, u32, u32, usize, u32),
-        standard: bool,
-        rng: &mut R,
-    ) -> u32 {
-        let xi = x as usize;
-        let u = if standard {
-            let nf = p.free_count(sl, q);
-            if nf == 0 {
-                return self.amax[xi];
-            }
-            p.free_action(sl, q, rng.random_range(0..nf))
-        } else {
-            rng.random_range(0..len)
-        };
-        let i = off + u as usize;
-        let near = !LEX || self.q_sat[i] >= self.vsat[xi] - self.cfg.sat_tolerance;
-        if near && self.q[i] == self.vmax[xi] {
-            u
-        } else {
-            self.amax[xi]
+            // The best action got worse: find the new best (ties at random).
+            let row = &self.q[off..off + len as usize];
+            let b = argmax(p, x, row, standard, rng);
+            self.amax[xi] = b;
+            self.vmax[xi] = row[b as usize];
         }
     }
 }
@@ -489,18 +428,6 @@ impl Trainer {
 /// standard product's scan visits only its allowed (zero-cost) actions.
 #[inline]
 pub(crate) fn argmax<R: Rng>(p: &Product, x: u32, row: &[f64], standard: bool, rng: &mut R) -> u32 {
-    argmax_ties(p, x, row, standard, rng).0
-}
-
-/// [`argmax`] and the number of actions that tie at the best value.
-#[inline]
-fn argmax_ties<R: Rng>(
-    p: &Product,
-    x: u32,
-    row: &[f64],
-    standard: bool,
-    rng: &mut R,
-) -> (u32, u32) {
     if standard {
         argmax_over(row, || p.free_actions(x), rng)
     } else {
@@ -508,10 +435,9 @@ fn argmax_ties<R: Rng>(
     }
 }
 
-/// [`argmax_ties`] over the actions `actions` yields (in increasing order, the same each
-/// call).
+/// [`argmax`] over the actions `actions` yields (in increasing order, the same each call).
 #[inline]
-pub(super) fn argmax_over<I, R>(row: &[f64], actions: impl Fn() -> I, rng: &mut R) -> (u32, u32)
+pub(super) fn argmax_over<I, R>(row: &[f64], actions: impl Fn() -> I, rng: &mut R) -> u32
 where
     I: Iterator<Item = u32>,
     R: Rng,
@@ -533,5 +459,5 @@ where
             .nth(k)
             .unwrap_or(arg);
     }
-    (arg, ties)
+    arg
 }

@@ -69,32 +69,6 @@ impl Reader<'_> {
             .collect())
     }
 
-    /// The arrays after the statistics: the lexicographic tables (`lex`), then the tie
-    /// flags (files written before they existed: every row may tie, which only costs a
-    /// rescan on the first visit), then nothing.
-    #[allow(clippy::type_complexity)]
-    fn tail(
-        &mut self,
-        lex: bool,
-        (pairs, states): (usize, usize),
-        has_tied: bool,
-    ) -> Result<(Vec<f64>, Vec<f64>, Vec<u32>, Vec<bool>), String> {
-        let (q_sat, vsat, asat) = if lex {
-            (self.f64s(pairs)?, self.f64s(states)?, self.u32s(states)?)
-        } else {
-            (Vec::new(), Vec::new(), Vec::new())
-        };
-        let tied = if has_tied {
-            self.take(states)?.iter().map(|&b| b != 0).collect()
-        } else {
-            vec![true; states]
-        };
-        if !self.bytes.is_empty() {
-            return Err("trailing bytes after the arrays".into());
-        }
-        Ok((q_sat, vsat, asat, tied))
-    }
-
     fn u32s(&mut self, n: usize) -> Result<Vec<u32>, String> {
         let raw = self.take(n.checked_mul(4).ok_or("absurd array length")?)?;
         Ok(raw
@@ -120,7 +94,6 @@ impl Trainer {
             "pairs": self.q.len(),
             "states": self.vmax.len(),
             "episodes_recorded": self.stats.ret.len(),
-            "tied": true,
         });
         let mut body = Vec::with_capacity(self.q.len() * 12 + self.vmax.len() * 12);
         body.extend(self.q.iter().flat_map(|v| v.to_le_bytes()));
@@ -136,7 +109,6 @@ impl Trainer {
         body.extend(self.q_sat.iter().flat_map(|v| v.to_le_bytes()));
         body.extend(self.vsat.iter().flat_map(|v| v.to_le_bytes()));
         body.extend(self.asat.iter().flat_map(|v| v.to_le_bytes()));
-        body.extend(self.tied.iter().map(|&t| u8::from(t)));
         let mut out = header.to_string().into_bytes();
         out.push(b'\n');
         let hash = fnv1a(&body);
@@ -199,9 +171,18 @@ impl Trainer {
             rounds: r.u32s(recorded).map_err(fail)?,
         };
         let lex = product.reward.mode == crate::product::RewardMode::Lexicographic;
-        let (q_sat, vsat, asat, tied) = r
-            .tail(lex, (pairs, states), v["tied"].as_bool() == Some(true))
-            .map_err(fail)?;
+        let (q_sat, vsat, asat) = if lex {
+            (
+                r.f64s(pairs).map_err(fail)?,
+                r.f64s(states).map_err(fail)?,
+                r.u32s(states).map_err(fail)?,
+            )
+        } else {
+            (Vec::new(), Vec::new(), Vec::new())
+        };
+        if !r.bytes.is_empty() {
+            return Err(fail("trailing bytes after the arrays".into()));
+        }
         let alpha = (0..ALPHA_TABLE)
             .map(|i| cfg.learning_rate.at((i as u32).max(1)))
             .collect();
@@ -217,7 +198,6 @@ impl Trainer {
             visits,
             vmax,
             amax,
-            tied,
             q_sat,
             vsat,
             asat,

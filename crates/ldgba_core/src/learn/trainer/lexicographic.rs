@@ -66,24 +66,28 @@ impl Trainer {
             let best = self.amax[xi];
             if u == best {
                 if v >= self.vmax[xi] {
-                    self.raise(xi, u, v);
+                    self.vmax[xi] = v;
                     return;
                 }
             } else if self.q_sat[off + best as usize] >= s - tol {
                 // The threshold rose but the best stays near-best: only `u` can overtake it.
-                self.challenge(xi, u, v);
+                if v > self.vmax[xi] {
+                    self.vmax[xi] = v;
+                    self.amax[xi] = u;
+                }
                 return;
             }
         } else if self.asat[xi] != u {
             let near = s >= old - tol;
             if u == self.amax[xi] {
                 if near && v >= self.vmax[xi] {
-                    self.raise(xi, u, v);
+                    self.vmax[xi] = v;
                     return;
                 }
             } else {
-                if near {
-                    self.challenge(xi, u, v);
+                if near && v > self.vmax[xi] {
+                    self.vmax[xi] = v;
+                    self.amax[xi] = u;
                 }
                 return;
             }
@@ -91,31 +95,8 @@ impl Trainer {
         self.rescan_lex(p, x, off, len, standard, rng);
     }
 
-    /// The cached best `u` of state `xi` now has second value `v` ≥ the cached one: a rise
-    /// makes it the only best (the near-best set only shrank).
-    #[inline]
-    fn raise(&mut self, xi: usize, u: u32, v: f64) {
-        if v > self.vmax[xi] {
-            self.tied[xi] = false;
-        }
-        self.vmax[xi] = v;
-        self.amax[xi] = u;
-    }
-
-    /// A near-best action `u` other than the cached best now has second value `v`.
-    #[inline]
-    fn challenge(&mut self, xi: usize, u: u32, v: f64) {
-        if v > self.vmax[xi] {
-            self.vmax[xi] = v;
-            self.amax[xi] = u;
-            self.tied[xi] = false;
-        } else if v == self.vmax[xi] {
-            self.tied[xi] = true;
-        }
-    }
-
     /// Recompute the satisfaction max and the lexicographic best of row `x`.
-    pub(super) fn rescan_lex<R: Rng>(
+    fn rescan_lex<R: Rng>(
         &mut self,
         p: &Product,
         x: u32,
@@ -127,10 +108,9 @@ impl Trainer {
         let end = off + len as usize;
         let (row_sat, row_q) = (&self.q_sat[off..end], &self.q[off..end]);
         let tol = self.cfg.sat_tolerance;
-        let (b, sat_best, ties) = lex_argmax(p, x, row_sat, row_q, tol, standard, rng);
+        let (b, sat_best) = lex_argmax(p, x, row_sat, row_q, tol, standard, rng);
         let xi = x as usize;
         self.amax[xi] = b;
-        self.tied[xi] = ties > 1;
         self.vmax[xi] = row_q[b as usize];
         self.asat[xi] = sat_best;
         self.vsat[xi] = row_sat[sat_best as usize];
@@ -139,8 +119,7 @@ impl Trainer {
 
 /// The lexicographic greedy action of a row: among the allowed actions whose satisfaction
 /// value is within `tol` of the row's best, one with the largest second value (ties
-/// uniformly at random); also returns an action with the best satisfaction value and the
-/// number of near-best actions that tie at the largest second value.
+/// uniformly at random); also returns an action with the best satisfaction value.
 pub(crate) fn lex_argmax<R: Rng>(
     p: &Product,
     x: u32,
@@ -149,7 +128,7 @@ pub(crate) fn lex_argmax<R: Rng>(
     tol: f64,
     standard: bool,
     rng: &mut R,
-) -> (u32, u32, u32) {
+) -> (u32, u32) {
     let rows = (row_sat, row_q);
     if standard {
         lex_argmax_over(rows, || p.free_actions(x), tol, rng)
@@ -164,7 +143,7 @@ fn lex_argmax_over<I, R>(
     actions: impl Fn() -> I,
     tol: f64,
     rng: &mut R,
-) -> (u32, u32, u32)
+) -> (u32, u32)
 where
     I: Iterator<Item = u32>,
     R: Rng,
@@ -177,6 +156,6 @@ where
     }
     // The best second value among the near-best actions: the single-table rule on them.
     let near = |u: u32| row_sat[u as usize] >= top - tol;
-    let (arg, ties) = super::argmax_over(row_q, || actions().filter(|&u| near(u)), rng);
-    (arg, sat_arg, ties)
+    let arg = super::argmax_over(row_q, || actions().filter(|&u| near(u)), rng);
+    (arg, sat_arg)
 }
