@@ -350,7 +350,7 @@ fn explicit_from(rows: &[Vec<(u64, Vec<u32>)>]) -> ExplicitModel {
     let mut m = ExplicitModel {
         kind: ModelKind::Product(ProductMode::Relaxed),
         ids: (0..rows.len() as u32).collect(),
-        index: (0..rows.len() as u32).map(|i| (i, i)).collect(),
+        index: (0..rows.len() as u32).collect(),
         initial: vec![(0, 1.0)],
         state_start: vec![0],
         action: vec![],

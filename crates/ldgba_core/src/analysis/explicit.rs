@@ -8,13 +8,15 @@
 use crate::automaton::Automaton;
 use crate::mdp::Mdp;
 use crate::product::{HardSpec, Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
-use rustc_hash::FxHashMap;
 use std::ops::Range;
 
 use super::error::AnalysisError;
 
 /// Default cap on the number of explicit states.
 pub const DEFAULT_MAX_STATES: usize = 5_000_000;
+
+/// [`ExplicitModel::index`] of a product id that was not enumerated.
+pub const UNREACHED: u32 = u32::MAX;
 
 /// Which product an explicit model enumerates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -35,8 +37,9 @@ pub struct ExplicitModel {
     pub kind: ModelKind,
     /// Product id of each explicit state.
     pub ids: Vec<u32>,
-    /// Explicit state of each product id.
-    pub index: FxHashMap<u32, u32>,
+    /// Explicit state of each product id, [`UNREACHED`] for ids not enumerated (a dense
+    /// table over the product's ids, which are numbers below its state count).
+    pub index: Vec<u32>,
     /// Start distribution over explicit states.
     pub initial: Vec<(u32, f64)>,
     /// Choices of state `x` are `state_start[x]..state_start[x + 1]`.
@@ -107,7 +110,10 @@ impl ExplicitModel {
 
     /// Explicit state of a product id, if reached.
     pub fn state_of(&self, id: u32) -> Option<u32> {
-        self.index.get(&id).copied()
+        self.index
+            .get(id as usize)
+            .copied()
+            .filter(|&i| i != UNREACHED)
     }
 
     /// Owning state of every choice (a reverse of `state_start`).
@@ -149,7 +155,7 @@ fn enumerate(
     let mut m = ExplicitModel {
         kind,
         ids: Vec::new(),
-        index: FxHashMap::default(),
+        index: vec![UNREACHED; p.num_states() as usize],
         initial: Vec::new(),
         state_start: vec![0],
         action: Vec::new(),
@@ -166,15 +172,16 @@ fn enumerate(
     };
     // Numbering a new id appends it to `ids`, which doubles as the BFS queue.
     let intern = |m: &mut ExplicitModel, id: u32| -> Result<u32, AnalysisError> {
-        if let Some(&i) = m.index.get(&id) {
-            return Ok(i);
+        let slot = m.index[id as usize];
+        if slot != UNREACHED {
+            return Ok(slot);
         }
         if m.ids.len() >= max_states {
             return Err(AnalysisError::TooManyStates { limit: max_states });
         }
         let i = m.ids.len() as u32;
         m.ids.push(id);
-        m.index.insert(id, i);
+        m.index[id as usize] = i;
         Ok(i)
     };
     for &(x, pr) in initial {
@@ -233,6 +240,93 @@ pub fn explicit_product(
         ModelKind::Product(p.mode),
         max_states,
     )
+}
+
+/// The choices of the part of a product reachable from some start states that a predicate
+/// on their outcome keeps, in compressed rows over explicit states numbered in breadth-first
+/// order: the end-component graph of [`mec::decompose`](super::mec), without the rewards,
+/// costs and probabilities an [`ExplicitModel`] also stores.
+pub(crate) struct Moves {
+    /// Product id of each explicit state.
+    pub ids: Vec<u32>,
+    /// Kept choices of state `x` are `state_start[x]..state_start[x + 1]`.
+    pub state_start: Vec<u32>,
+    /// Successors of kept choice `c` are `target[choice_start[c]..choice_start[c + 1]]`.
+    pub choice_start: Vec<u32>,
+    /// Successor states (explicit numbers).
+    pub target: Vec<u32>,
+    /// Acceptance marks of each kept choice.
+    pub marks: Vec<u64>,
+}
+
+impl Moves {
+    /// The part of `p` reachable from `starts` through its allowed pairs, with the pairs
+    /// whose outcome `keep` accepts (a pair's cost and discount are those of every outcome).
+    pub fn of(
+        p: &Product,
+        starts: &[u32],
+        keep: impl Fn(&crate::product::Step) -> bool,
+        max_states: usize,
+    ) -> Result<Moves, AnalysisError> {
+        let mut index = vec![UNREACHED; p.num_states() as usize];
+        let mut m = Moves {
+            ids: Vec::new(),
+            state_start: vec![0],
+            choice_start: vec![0],
+            target: Vec::new(),
+            marks: Vec::new(),
+        };
+        for &x in starts {
+            if index[x as usize] == UNREACHED {
+                index[x as usize] = m.ids.len() as u32;
+                m.ids.push(x);
+            }
+        }
+        let mut head = 0usize;
+        while head < m.ids.len() {
+            let x = m.ids[head];
+            head += 1;
+            let (_, len) = p.row(x);
+            for u in (0..len as u32).filter(|&u| p.allowed(x, u)) {
+                // None: no outcome yet; then whether the pair is kept.
+                let mut kept = None;
+                let (ids, target) = (&mut m.ids, &mut m.target);
+                p.for_each_outcome(x, u, |pr, st| {
+                    let k = *kept.get_or_insert_with(|| keep(&st));
+                    if pr <= 0.0 {
+                        return;
+                    }
+                    let slot = &mut index[st.next as usize];
+                    if *slot == UNREACHED {
+                        *slot = ids.len() as u32;
+                        ids.push(st.next);
+                    }
+                    if k {
+                        target.push(*slot);
+                    }
+                });
+                if kept == Some(true) {
+                    m.marks.push(p.action_marks(x, u));
+                    m.choice_start.push(m.target.len() as u32);
+                }
+            }
+            if m.ids.len() > max_states {
+                return Err(AnalysisError::TooManyStates { limit: max_states });
+            }
+            m.state_start.push(m.marks.len() as u32);
+        }
+        Ok(m)
+    }
+
+    /// The end-component graph of the kept choices.
+    pub fn graph(&self) -> super::mec::Graph<'_> {
+        super::mec::Graph {
+            state_start: &self.state_start,
+            choice_start: &self.choice_start,
+            target: &self.target,
+            marks: &self.marks,
+        }
+    }
 }
 
 /// The standard product MDP × LDGBA without frontier, on which max Pr(φ) is computed.

@@ -7,8 +7,8 @@
 //! policy read it as they read any optimum.
 
 use super::error::AnalysisError;
-use super::explicit::{explicit_product, DEFAULT_MAX_STATES};
-use super::mec::mec_decomposition_where;
+use super::explicit::{Moves, DEFAULT_MAX_STATES};
+use super::mec::decompose;
 use super::prob01::{prob01, Reverse};
 use super::rows::{Rows, Weights};
 use super::value_iteration::{reachable, Optimum};
@@ -176,18 +176,18 @@ fn sure_states(p: &Product, starts: &[u32], sat: SatValue) -> Result<Vec<bool>, 
     if sat == SatValue::Learned && p.reward.sat_gamma < 1.0 {
         return Ok(sure);
     }
-    let initial: Vec<(u32, f64)> = starts.iter().map(|&x| (x, 1.0)).collect();
-    let m = explicit_product(p, &initial, DEFAULT_MAX_STATES)?;
-    let real = |c: usize| m.cost[c] == 0 && m.discount[c] > 0.0;
-    for mec in mec_decomposition_where(&m, None, real) {
+    // The real moves: no violation, and not the end of the run.
+    let moves = Moves::of(
+        p,
+        starts,
+        |st| st.cost == 0 && st.discount > 0.0,
+        DEFAULT_MAX_STATES,
+    )?;
+    for mec in decompose(moves.graph(), None, |_| true) {
         // Accepting: its kept choices show every set (also with no set at all).
-        let seen = mec
-            .choices
-            .iter()
-            .fold(0u64, |a, &c| a | m.marks[c as usize]);
-        if seen & m.all_sets == m.all_sets {
+        if mec.marks & p.all_sets() == p.all_sets() {
             for &x in &mec.states {
-                sure[m.ids[x as usize] as usize] = true;
+                sure[moves.ids[x as usize] as usize] = true;
             }
         }
     }

@@ -5,10 +5,12 @@
 //! An end component is a set of states with, per state, a non-empty set of kept choices
 //! whose successors stay inside, strongly connected under those choices. The decomposition is
 //! the standard iterated-SCC algorithm: compute SCCs of the current sub-MDP, drop choices
-//! that can leave their SCC, drop states left without a choice, repeat until stable.
+//! that can leave their SCC, drop states left without a choice, repeat until stable. After
+//! the first round every kept choice stays inside its SCC, so a later round decomposes again
+//! only the SCCs that lost something; the SCCs are an iterative Tarjan over the flat choice
+//! and successor arrays, with no allocation per state.
 
 use super::explicit::ExplicitModel;
-use crate::automaton::sccs;
 use std::collections::VecDeque;
 
 /// One maximal end component.
@@ -30,6 +32,47 @@ impl Mec {
     }
 }
 
+/// The part of a sparse MDP a decomposition reads, in compressed rows: the choices of state
+/// `x` are `state_start[x]..state_start[x + 1]`, the successors of choice `c` are
+/// `target[choice_start[c]..choice_start[c + 1]]`, and `marks[c]` its acceptance marks.
+#[derive(Clone, Copy)]
+pub(crate) struct Graph<'a> {
+    /// Choice offsets per state (one more entry than states).
+    pub state_start: &'a [u32],
+    /// Successor offsets per choice (one more entry than choices).
+    pub choice_start: &'a [u32],
+    /// Successor states.
+    pub target: &'a [u32],
+    /// Acceptance marks per choice.
+    pub marks: &'a [u64],
+}
+
+impl<'a> Graph<'a> {
+    /// The graph of an explicit model.
+    pub fn of(m: &'a ExplicitModel) -> Graph<'a> {
+        Graph {
+            state_start: &m.state_start,
+            choice_start: &m.choice_start,
+            target: &m.target,
+            marks: &m.marks,
+        }
+    }
+
+    fn num_states(&self) -> usize {
+        self.state_start.len() - 1
+    }
+
+    #[inline]
+    fn choices(&self, x: usize) -> std::ops::Range<usize> {
+        self.state_start[x] as usize..self.state_start[x + 1] as usize
+    }
+
+    #[inline]
+    fn targets(&self, c: usize) -> &'a [u32] {
+        &self.target[self.choice_start[c] as usize..self.choice_start[c + 1] as usize]
+    }
+}
+
 /// Maximal end components of the sub-MDP on the states `within` admits (all if `None`);
 /// choices with a successor outside are never kept.
 pub fn mec_decomposition(m: &ExplicitModel, within: Option<&[bool]>) -> Vec<Mec> {
@@ -42,83 +85,188 @@ pub fn mec_decomposition_where(
     within: Option<&[bool]>,
     keep: impl Fn(usize) -> bool,
 ) -> Vec<Mec> {
-    let n = m.num_states();
+    decompose(Graph::of(m), within, keep)
+}
+
+/// The maximal end components of `g` on the states `within` admits, through the choices
+/// `keep` admits.
+pub(crate) fn decompose(
+    g: Graph,
+    within: Option<&[bool]>,
+    keep: impl Fn(usize) -> bool,
+) -> Vec<Mec> {
+    let n = g.num_states();
     let mut state_alive: Vec<bool> = match within {
         Some(w) => w.to_vec(),
         None => vec![true; n],
     };
-    let mut choice_alive = vec![false; m.num_choices()];
-    for x in 0..n as u32 {
-        if state_alive[x as usize] {
-            for c in m.choices(x) {
-                choice_alive[c] = keep(c) && m.targets(c).iter().all(|&t| state_alive[t as usize]);
-            }
+    let mut choice_alive = vec![false; g.choice_start.len() - 1];
+    for x in (0..n).filter(|&x| state_alive[x]) {
+        for c in g.choices(x) {
+            choice_alive[c] = keep(c) && g.targets(c).iter().all(|&t| state_alive[t as usize]);
         }
     }
-    loop {
-        let ca = &choice_alive;
-        let comp = sccs(n, |x| {
-            let alive = state_alive[x];
-            m.choices(x as u32)
-                .filter(move |&c| alive && ca[c])
-                .flat_map(|c| m.targets(c).iter().map(|&t| t as usize))
-        });
-        let mut changed = false;
-        for x in 0..n as u32 {
-            if !state_alive[x as usize] {
-                continue;
-            }
+    let mut scc = Tarjan::new(n);
+    // The states to decompose again: every live one at first, then those of changed SCCs.
+    let mut scope: Vec<u32> = (0..n as u32).filter(|&x| state_alive[x as usize]).collect();
+    let mut changed_comp: Vec<bool> = Vec::new();
+    while !scope.is_empty() {
+        scc.run(g, &scope, &state_alive, &choice_alive);
+        changed_comp.clear();
+        changed_comp.resize(scc.next_comp as usize, false);
+        for &x in &scope {
+            let x = x as usize;
+            let cx = scc.comp[x];
             let mut any = false;
-            for c in m.choices(x) {
+            for c in g.choices(x) {
                 if !choice_alive[c] {
                     continue;
                 }
-                let cx = comp[x as usize];
-                if m.targets(c)
+                let leaves = g
+                    .targets(c)
                     .iter()
-                    .any(|&t| !state_alive[t as usize] || comp[t as usize] != cx)
-                {
+                    .any(|&t| !state_alive[t as usize] || scc.comp[t as usize] != cx);
+                if leaves {
                     choice_alive[c] = false;
-                    changed = true;
+                    changed_comp[cx as usize] = true;
                 } else {
                     any = true;
                 }
             }
             if !any {
-                state_alive[x as usize] = false;
-                changed = true;
+                state_alive[x] = false;
+                changed_comp[cx as usize] = true;
             }
         }
-        if !changed {
-            return collect(m, &comp, &state_alive, &choice_alive);
+        scope.retain(|&x| state_alive[x as usize] && changed_comp[scc.comp[x as usize] as usize]);
+    }
+    collect(g, &scc, &state_alive, &choice_alive)
+}
+
+/// Iterative Tarjan SCCs of the live states over the live choices, on reusable arrays.
+struct Tarjan {
+    /// SCC number of each state, fresh numbers in each run (`u32::MAX` before any).
+    comp: Vec<u32>,
+    index: Vec<u32>,
+    low: Vec<u32>,
+    on_stack: Vec<bool>,
+    stack: Vec<u32>,
+    /// Depth-first frames: state, current choice, current successor position.
+    call: Vec<(u32, u32, u32)>,
+    next_comp: u32,
+}
+
+const UNSET: u32 = u32::MAX;
+
+impl Tarjan {
+    fn new(n: usize) -> Tarjan {
+        Tarjan {
+            comp: vec![UNSET; n],
+            index: vec![UNSET; n],
+            low: vec![0; n],
+            on_stack: vec![false; n],
+            stack: Vec::new(),
+            call: Vec::new(),
+            next_comp: 0,
+        }
+    }
+
+    /// Number the SCCs of the states of `scope`, following the live choices to live states
+    /// (which, after a first run, never leave the scope's own SCCs).
+    fn run(&mut self, g: Graph, scope: &[u32], alive: &[bool], choice_alive: &[bool]) {
+        for &x in scope {
+            self.index[x as usize] = UNSET;
+        }
+        let mut next_index = 0u32;
+        for &root in scope {
+            if self.index[root as usize] != UNSET {
+                continue;
+            }
+            self.open(g, root, &mut next_index);
+            while let Some(&mut (v, ref mut c, ref mut k)) = self.call.last_mut() {
+                let v = v as usize;
+                let end = g.state_start[v + 1];
+                // The next successor of a live choice of v, if any.
+                let mut w = None;
+                while *c < end {
+                    if choice_alive[*c as usize] && *k < g.choice_start[*c as usize + 1] {
+                        let t = g.target[*k as usize];
+                        *k += 1;
+                        if alive[t as usize] {
+                            w = Some(t as usize);
+                            break;
+                        }
+                        continue;
+                    }
+                    *c += 1;
+                    if *c < end {
+                        *k = g.choice_start[*c as usize];
+                    }
+                }
+                match w {
+                    Some(w) if self.index[w] == UNSET => self.open(g, w as u32, &mut next_index),
+                    Some(w) => {
+                        if self.on_stack[w] {
+                            self.low[v] = self.low[v].min(self.index[w]);
+                        }
+                    }
+                    None => self.close(v),
+                }
+            }
+        }
+    }
+
+    fn open(&mut self, g: Graph, x: u32, next_index: &mut u32) {
+        let xi = x as usize;
+        self.index[xi] = *next_index;
+        self.low[xi] = *next_index;
+        *next_index += 1;
+        self.stack.push(x);
+        self.on_stack[xi] = true;
+        let c = g.state_start[xi];
+        let k = g.choice_start.get(c as usize).copied().unwrap_or(0);
+        self.call.push((x, c, k));
+    }
+
+    fn close(&mut self, v: usize) {
+        self.call.pop();
+        if let Some(&(u, _, _)) = self.call.last() {
+            let u = u as usize;
+            self.low[u] = self.low[u].min(self.low[v]);
+        }
+        if self.low[v] == self.index[v] {
+            while let Some(w) = self.stack.pop() {
+                self.on_stack[w as usize] = false;
+                self.comp[w as usize] = self.next_comp;
+                if w as usize == v {
+                    break;
+                }
+            }
+            self.next_comp += 1;
         }
     }
 }
 
 /// Group the surviving states by SCC into components.
-fn collect(m: &ExplicitModel, comp: &[usize], alive: &[bool], choice_alive: &[bool]) -> Vec<Mec> {
-    let mut slot: Vec<usize> = vec![usize::MAX; comp.len()];
+fn collect(g: Graph, scc: &Tarjan, alive: &[bool], choice_alive: &[bool]) -> Vec<Mec> {
+    let comp = &scc.comp;
+    let mut slot: Vec<u32> = vec![UNSET; scc.next_comp as usize];
     let mut out: Vec<Mec> = Vec::new();
-    for x in 0..m.num_states() as u32 {
-        if !alive[x as usize] {
-            continue;
-        }
-        let k = comp[x as usize];
-        if slot[k] == usize::MAX {
-            slot[k] = out.len();
+    for x in (0..g.num_states()).filter(|&x| alive[x]) {
+        let k = comp[x] as usize;
+        if slot[k] == UNSET {
+            slot[k] = out.len() as u32;
             out.push(Mec {
                 states: Vec::new(),
                 choices: Vec::new(),
                 marks: 0,
             });
         }
-        let mec = &mut out[slot[k]];
-        mec.states.push(x);
-        for c in m.choices(x) {
-            if choice_alive[c] {
-                mec.choices.push(c as u32);
-                mec.marks |= m.marks[c];
-            }
+        let mec = &mut out[slot[k] as usize];
+        mec.states.push(x as u32);
+        for c in g.choices(x).filter(|&c| choice_alive[c]) {
+            mec.choices.push(c as u32);
+            mec.marks |= g.marks[c];
         }
     }
     out
@@ -219,7 +367,7 @@ pub(crate) mod tests {
         let mut m = ExplicitModel {
             kind: ModelKind::Product(ProductMode::Relaxed),
             ids: (0..rows.len() as u32).collect(),
-            index: (0..rows.len() as u32).map(|i| (i, i)).collect(),
+            index: (0..rows.len() as u32).collect(),
             initial: vec![(0, 1.0)],
             state_start: vec![0],
             action: Vec::new(),
@@ -311,5 +459,91 @@ pub(crate) mod tests {
     fn deadlock_is_in_no_component() {
         let m = model(&[vec![(0, vec![(1, 1.0)])], vec![]], 0);
         assert!(mec_decomposition(&m, None).is_empty());
+    }
+
+    /// The decomposition as it was computed before (SCCs of the whole sub-MDP in every
+    /// round, until no choice or state is dropped), the reference of the incremental one.
+    fn reference(m: &ExplicitModel) -> Vec<Mec> {
+        let n = m.num_states();
+        let mut state_alive = vec![true; n];
+        let mut choice_alive = vec![true; m.num_choices()];
+        loop {
+            let ca = &choice_alive;
+            let sa = &state_alive;
+            let comp = crate::automaton::sccs(n, |x| {
+                m.choices(x as u32)
+                    .filter(move |&c| sa[x] && ca[c])
+                    .flat_map(|c| m.targets(c).iter().map(|&t| t as usize))
+            });
+            let mut changed = false;
+            for x in 0..n {
+                if !state_alive[x] {
+                    continue;
+                }
+                let mut any = false;
+                for c in m.choices(x as u32) {
+                    if !choice_alive[c] {
+                        continue;
+                    }
+                    let out = m
+                        .targets(c)
+                        .iter()
+                        .any(|&t| !state_alive[t as usize] || comp[t as usize] != comp[x]);
+                    choice_alive[c] = !out;
+                    changed |= out;
+                    any |= !out;
+                }
+                if !any {
+                    state_alive[x] = false;
+                    changed = true;
+                }
+            }
+            if !changed {
+                let mut out: Vec<Mec> = Vec::new();
+                let mut slot = vec![usize::MAX; n];
+                for x in (0..n).filter(|&x| state_alive[x]) {
+                    if slot[comp[x]] == usize::MAX {
+                        slot[comp[x]] = out.len();
+                        out.push(Mec {
+                            states: vec![],
+                            choices: vec![],
+                            marks: 0,
+                        });
+                    }
+                    let e = &mut out[slot[comp[x]]];
+                    e.states.push(x as u32);
+                    for c in m.choices(x as u32).filter(|&c| choice_alive[c]) {
+                        e.choices.push(c as u32);
+                        e.marks |= m.marks[c];
+                    }
+                }
+                return out;
+            }
+        }
+    }
+
+    proptest::proptest! {
+        /// On random sparse MDPs (dead ends, self-loops, choices that leave), the
+        /// incremental decomposition finds exactly the components of the reference.
+        #[test]
+        fn incremental_decomposition_matches_the_reference(
+            spec in proptest::collection::vec(
+                proptest::collection::vec(
+                    (0u64..4, proptest::collection::vec(0u32..12, 1..3)), 0..3),
+                1..12)
+        ) {
+            let n = spec.len() as u32;
+            let rows: Vec<Vec<Row>> = spec
+                .iter()
+                .map(|choices| {
+                    choices
+                        .iter()
+                        .map(|(marks, succ)| (*marks, succ.iter().map(|&t| (t % n, 0.5)).collect()))
+                        .collect()
+                })
+                .collect();
+            let m = model(&rows, 0b11);
+            proptest::prop_assert_eq!(mec_decomposition(&m, None), reference(&m));
+        }
     }
 }

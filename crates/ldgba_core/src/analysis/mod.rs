@@ -24,6 +24,7 @@ pub use error::AnalysisError;
 pub use evaluate::{evaluate, evaluate_with, Bscc, EvalOptions, Evaluation};
 pub use explicit::{
     explicit_product, product_start, ExplicitModel, LdgbaProduct, ModelKind, DEFAULT_MAX_STATES,
+    UNREACHED,
 };
 pub use export::{mdp_to_drn, mdp_to_prism, product_to_drn, product_to_prism, Export};
 pub use feasibility::{

@@ -7,7 +7,11 @@
 //! self-loop is kept apart (`stay`) so that a sweep solves it exactly ([`settle`]): an
 //! accepting sink that loops with discount γ would otherwise take log(tol)/log(γ) sweeps.
 
+use super::prob01::Reverse;
 use crate::product::{Product, ProductMode, Step};
+
+/// Full sweeps [`Rows::iterate`] runs before it follows the changes alone.
+const PLAIN_SWEEPS: usize = 2;
 
 /// The rows of the pairs, grouped by state, and their successors other than the state itself.
 #[derive(Default)]
@@ -135,6 +139,12 @@ impl Rows {
     /// it) until a sweep changes no value by more than `tol` or `max_sweeps` ran; states
     /// `known` marks, and states without an admitted row, keep their value. Returns the sweeps
     /// and the last sweep's largest change.
+    ///
+    /// After [`PLAIN_SWEEPS`] full sweeps a sweep visits only the states a change can reach:
+    /// those with a successor whose value changed since the state was last computed (through
+    /// the reverse edges), and those with a row that keeps its own old value (`stay` ≈ 1,
+    /// see [`settle`]). Any other state would compute exactly the value it holds, so the
+    /// values, the sweeps and the residuals are those of full sweeps.
     pub fn iterate(
         &self,
         w: &Weights,
@@ -143,28 +153,110 @@ impl Rows {
         tol: f64,
         max_sweeps: usize,
     ) -> (usize, f64) {
+        let admit = |i: usize| keep.is_none_or(|k| k[i]);
+        let skip = |x: usize| known.is_some_and(|k| k[x]);
         let (mut sweeps, mut residual) = (0, f64::INFINITY);
-        while sweeps < max_sweeps && residual > tol {
+        // The states that changed in the last full sweep, in sweep order.
+        let mut changed: Vec<u32> = Vec::new();
+        while sweeps < max_sweeps.min(PLAIN_SWEEPS) && residual > tol {
+            changed.clear();
             residual = 0.0;
             for g in 0..self.groups() {
-                let rows = self.group_rows(g);
-                let x = self.state[rows.start] as usize;
-                if known.is_some_and(|k| k[x]) {
+                let x = self.state[self.group[g]] as usize;
+                if skip(x) {
                     continue;
                 }
-                let old = values[x];
-                let best = rows
-                    .filter(|&i| keep.is_none_or(|k| k[i]))
-                    .map(|i| settle(self.c(w, i, values), w.stay[i], old))
-                    .fold(f64::NEG_INFINITY, f64::max);
-                if best > f64::NEG_INFINITY {
-                    residual = residual.max((best - old).abs());
-                    values[x] = best;
+                if let Some(d) = self.update(w, values, g, &admit) {
+                    residual = residual.max(d);
+                    if d != 0.0 {
+                        changed.push(x as u32);
+                    }
                 }
             }
             sweeps += 1;
         }
+        if sweeps >= max_sweeps || residual <= tol {
+            return (sweeps, residual);
+        }
+        let n = values.len();
+        let rev = Reverse::new(self, w, n, admit);
+        // Sweep position of each state with rows; u32::MAX for the others.
+        let mut pos = vec![u32::MAX; n];
+        let mut sticky = vec![false; n];
+        for g in 0..self.groups() {
+            let rows = self.group_rows(g);
+            let x = self.state[rows.start] as usize;
+            pos[x] = g as u32;
+            sticky[x] = rows.filter(|&i| admit(i)).any(|i| w.stay[i] >= 1.0 - 1e-12);
+        }
+        let (mut now, mut next) = (vec![false; n], vec![false; n]);
+        // A predecessor computed before a change in the last full sweep has not seen it.
+        for &y in &changed {
+            for i in rev.rows_into(y) {
+                let x = self.state[i] as usize;
+                if pos[x] < pos[y as usize] {
+                    now[x] = true;
+                }
+            }
+        }
+        for (x, &s) in sticky.iter().enumerate() {
+            now[x] |= s;
+        }
+        while sweeps < max_sweeps && residual > tol {
+            residual = 0.0;
+            for g in 0..self.groups() {
+                let x = self.state[self.group[g]] as usize;
+                if !now[x] || skip(x) {
+                    continue;
+                }
+                now[x] = false;
+                let Some(d) = self.update(w, values, g, &admit) else {
+                    continue;
+                };
+                residual = residual.max(d);
+                if d != 0.0 {
+                    for i in rev.rows_into(x as u32) {
+                        let y = self.state[i] as usize;
+                        // Later in this sweep, or in the next one.
+                        if pos[y] > g as u32 {
+                            now[y] = true;
+                        } else {
+                            next[y] = true;
+                        }
+                    }
+                }
+                next[x] |= sticky[x];
+            }
+            std::mem::swap(&mut now, &mut next);
+            next.iter_mut().for_each(|b| *b = false);
+            sweeps += 1;
+        }
         (sweeps, residual)
+    }
+
+    /// One Gauss–Seidel update of group `g`'s state over its admitted rows: the size of the
+    /// change, or None when no row is admitted (the value stays).
+    #[inline]
+    fn update(
+        &self,
+        w: &Weights,
+        values: &mut [f64],
+        g: usize,
+        admit: &impl Fn(usize) -> bool,
+    ) -> Option<f64> {
+        let rows = self.group_rows(g);
+        let x = self.state[rows.start] as usize;
+        let old = values[x];
+        let best = rows
+            .filter(|&i| admit(i))
+            .map(|i| settle(self.c(w, i, values), w.stay[i], old))
+            .fold(f64::NEG_INFINITY, f64::max);
+        if best > f64::NEG_INFINITY {
+            values[x] = best;
+            Some((best - old).abs())
+        } else {
+            None
+        }
     }
 
     /// The Q-table of `values`: Q of every admitted row, `fill` elsewhere (`pairs` entries).
@@ -203,7 +295,7 @@ pub(crate) fn settle(c: f64, stay: f64, old: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::settle;
+    use super::{settle, Rows, Weights};
 
     /// Solving a state's self-loops at once gives the fixed point the plain Gauss–Seidel
     /// update V ← max_i (c_i + stay_i · V) converges to.
@@ -233,5 +325,65 @@ mod tests {
         }
         // A row with weight 1 on itself keeps the plain update.
         assert_eq!(settle(0.0, 1.0, 0.25), 0.25);
+    }
+
+    /// Plain Gauss–Seidel sweeps over every state, the reference of [`Rows::iterate`].
+    fn full_sweeps(rows: &Rows, w: &Weights, values: &mut [f64], tol: f64) -> (usize, f64) {
+        let (mut sweeps, mut residual) = (0, f64::INFINITY);
+        while sweeps < 10_000 && residual > tol {
+            residual = 0.0;
+            for g in 0..rows.groups() {
+                if let Some(d) = rows.update(w, values, g, &|_| true) {
+                    residual = residual.max(d);
+                }
+            }
+            sweeps += 1;
+        }
+        (sweeps, residual)
+    }
+
+    proptest::proptest! {
+        /// Following the changes alone gives exactly the values, sweeps and residual of
+        /// full sweeps, on random discounted rows in any state order.
+        #[test]
+        fn change_driven_sweeps_equal_full_sweeps(
+            spec in proptest::collection::vec(
+                (0u32..10, -1.0f64..1.0, 0.0f64..0.95,
+                 proptest::collection::vec((0u32..10, 0.0f64..0.95), 0..3)),
+                1..30)
+        ) {
+            let mut spec = spec;
+            // Rows grouped by state (in the order states first appear).
+            let order: Vec<u32> = spec.iter().fold(Vec::new(), |mut o, r| {
+                if !o.contains(&r.0) {
+                    o.push(r.0);
+                }
+                o
+            });
+            spec.sort_by_key(|r| order.iter().position(|&x| x == r.0));
+            let (mut rows, mut w) = (Rows::default(), Weights::default());
+            rows.start.push(0);
+            for (i, (x, base, stay, succ)) in spec.iter().enumerate() {
+                if rows.state.last() != Some(x) {
+                    rows.group.push(i);
+                }
+                rows.state.push(*x);
+                rows.q_index.push(i);
+                // Weights of a row sum below 1 (discounted).
+                let scale = 1.0 / (1.0 + succ.len() as f64);
+                for &(y, p) in succ.iter().filter(|s| s.0 != *x) {
+                    rows.next.push(y);
+                    w.weight.push(p * scale);
+                }
+                rows.start.push(rows.next.len());
+                w.base.push(*base);
+                w.stay.push(stay * scale);
+            }
+            let (mut a, mut b) = (vec![0.0; 10], vec![0.0; 10]);
+            let fast = rows.iterate(&w, &mut a, (None, None), 1e-12, 10_000);
+            let slow = full_sweeps(&rows, &w, &mut b, 1e-12);
+            proptest::prop_assert_eq!(fast, slow);
+            proptest::prop_assert_eq!(a, b);
+        }
     }
 }
