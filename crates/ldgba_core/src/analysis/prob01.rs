@@ -82,11 +82,15 @@ pub(crate) fn prob01(rows: &Rows, w: &Weights, target: &[bool]) -> (Vec<bool>, V
     let zero: Vec<bool> = can.iter().map(|&c| !c).collect();
     let mut u = can;
     loop {
-        let stays = |i: usize| {
-            (rows.start[i]..rows.start[i + 1])
-                .all(|k| w.weight[k] <= 0.0 || u[rows.next[k] as usize])
-        };
-        let v = back(&stays);
+        // Per row, once a round: whether every successor it can reach is in U (a row is met
+        // once per successor in the backward search).
+        let stays: Vec<bool> = (0..rows.len())
+            .map(|i| {
+                (rows.start[i]..rows.start[i + 1])
+                    .all(|k| w.weight[k] <= 0.0 || u[rows.next[k] as usize])
+            })
+            .collect();
+        let v = back(&|i| stays[i]);
         if v == u {
             return (u, zero);
         }

@@ -51,6 +51,13 @@ impl Rows {
         let standard = p.mode == ProductMode::Standard;
         let mut rows = Rows::default();
         let mut w: [Weights; K] = std::array::from_fn(|_| Weights::default());
+        // The per-row arrays at their size at once (at most every pair of the live states),
+        // and the successors at one per row to start: no copy of them while they grow.
+        let pairs: usize = (0..p.num_states())
+            .filter(|&x| live[x as usize])
+            .map(|x| p.row(x).1)
+            .sum();
+        rows.reserve(pairs, &mut w);
         for x in (0..p.num_states()).filter(|&x| live[x as usize]) {
             let (off, len) = p.row(x);
             for u in 0..len as u32 {
@@ -60,6 +67,19 @@ impl Rows {
             }
         }
         (rows, w)
+    }
+
+    /// Room for `pairs` more rows (and as many successors) without reallocating.
+    fn reserve<const K: usize>(&mut self, pairs: usize, w: &mut [Weights; K]) {
+        self.state.reserve(pairs);
+        self.q_index.reserve(pairs);
+        self.start.reserve(pairs + 1);
+        self.next.reserve(pairs);
+        for wk in w.iter_mut() {
+            wk.base.reserve(pairs);
+            wk.stay.reserve(pairs);
+            wk.weight.reserve(pairs);
+        }
     }
 
     /// Append the row of pair (x, u) with Q-table index `qi`.

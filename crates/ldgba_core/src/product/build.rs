@@ -208,11 +208,10 @@ impl Product {
         }
         // Canonical successor and label order, so that a product rebuilt from a saved MDP
         // samples exactly like the original.
-        let normalized = mdp
+        let mdp = &mdp
             .clone()
             .normalized()
             .map_err(|e| ProductError::Mdp(e.to_string()))?;
-        let mdp = &normalized;
         // Never silently wrong: every mode but the Rabin baseline reads an LDGBA the product
         // can follow without guessing a letter choice; anything else is converted first
         // (automaton/convert, docs/translator.md). An automaton that already is one is kept.
@@ -282,12 +281,10 @@ impl Product {
             n_h,
             hard_next,
             hard: None,
+            mdp: mdp.clone(),
             automaton: aut.clone(),
             action_names: mdp.action_names.clone(),
             state_names: mdp.state_names.clone(),
-            // The normalized copy itself, not a second one (a copy of a large MDP costs
-            // about as much as compiling the product).
-            mdp: normalized,
             label_aps: labels.label_aps,
         };
         if let Some(spec) = hard {
