@@ -89,3 +89,23 @@ def test_malformed_arrays_are_mdp_errors() -> None:
     bad[3] = np.array([0.5, 1.0])
     with pytest.raises(MdpError, match="sum"):
         MDP.from_arrays(*bad)
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_build_only_the_task_labels(name: str) -> None:
+    """``check``'s build (only the task's labels, no valuations, no choice labels) is the
+    same model: the same states and transitions, and the same max Pr of reachability (for
+    which Storm would make a single property's targets absorbing) and of recurrence."""
+    from ldgba_rl import Automaton, exact
+
+    path = MODELS / name
+    full = models.load_model(path)
+    label = next((a for a in full.aps if a not in ("init", "deadlock")), "init")
+    lean = models.load_model(path, build_only=[label])
+    assert label in lean.aps
+    assert (lean.num_states, lean.num_transitions) == (full.num_states, full.num_transitions)
+    for formula in (f"F {label}", f"GF {label}", f"F G !{label}"):
+        aut = Automaton.from_ltl(formula)
+        a, b = exact.check(full, aut), exact.check(lean, aut)
+        assert a["product_states"] == b["product_states"], formula
+        assert abs(a["max_p_phi"] - b["max_p_phi"]) < 1e-12, formula

@@ -75,16 +75,22 @@ def add_evaluate(sub: Any) -> None:
     p.set_defaults(run=_run_evaluate)
 
 
-def _model(name: str, args: argparse.Namespace) -> tuple[MDP, Scenario | None]:
-    """The MDP and, for a scenario, the scenario (its task and hard task are the defaults)."""
+def _model(name: str, args: argparse.Namespace) -> tuple[MDP, Scenario | None, Automaton]:
+    """The MDP, the scenario for a scenario (its task and hard task are the defaults), and the
+    task's automaton. A model file is read after the task, so that Storm builds only the
+    labels the task and the hard task read (max Pr needs nothing else)."""
     path = scenarios.find(name)
     if path.suffix == ".toml" and args.model_format is None:
         sc = Scenario.from_toml(path)
-        return sc.mdp(), sc
+        return sc.mdp(), sc, _task(args, sc)
     if not path.exists():
         hint = f"; {scenarios.suggest(name)}" if path.suffix in ("", ".toml") else ""
         raise AnalysisCliError(f"cannot read MDP file {str(path)!r}: no such file{hint}")
-    return model_cli.load(path, args), None
+    aut = _task(args, None)
+    needed = list(aut.aps)
+    if args.hard is not None:
+        needed += Automaton.from_ltl(args.hard).aps
+    return model_cli.load(path, args, build_only=needed), None, aut
 
 
 def _task(args: argparse.Namespace, scenario: Scenario | None) -> Automaton:
@@ -105,8 +111,7 @@ def _task(args: argparse.Namespace, scenario: Scenario | None) -> Automaton:
 
 
 def _run_check(args: argparse.Namespace, out: TextIO) -> int:
-    mdp, scenario = _model(args.model, args)
-    aut = _task(args, scenario)
+    mdp, scenario, aut = _model(args.model, args)
     hard = args.hard if args.hard is not None else (scenario.hard if scenario else None)
     _check_aps(aut, mdp, args.model)
     print(json.dumps(exact.check(mdp, aut, hard)), file=out)

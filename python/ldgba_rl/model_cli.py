@@ -24,11 +24,13 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
                    help="keep only these labels as APs (for models with more than 64 labels)")
 
 
-def load(path: str | Path, args: argparse.Namespace) -> MDP:
-    """The model in ``path`` read with the options of :func:`add_model_options`."""
+def load(path: str | Path, args: argparse.Namespace,
+         build_only: list[str] | None = None) -> MDP:
+    """The model in ``path`` read with the options of :func:`add_model_options`; through Storm,
+    with only the labels ``build_only`` names if given (see :func:`models.load_model`)."""
     constants = ",".join(args.const) if args.const else None
     labels = [a.strip() for a in args.labels.split(",") if a.strip()] if args.labels else None
-    return models.load_model(path, args.model_format, constants, labels)
+    return models.load_model(path, args.model_format, constants, labels, build_only)
 
 
 def add_convert(sub: Any) -> None:

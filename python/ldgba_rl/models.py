@@ -67,12 +67,20 @@ def format_of(path: str | os.PathLike[str], format: str | None = None) -> str:
 
 
 def load_model(path: str | os.PathLike[str], format: str | None = None,
-               constants: Constants = None, labels: Sequence[str] | None = None) -> MDP:
+               constants: Constants = None, labels: Sequence[str] | None = None,
+               build_only: Sequence[str] | None = None) -> MDP:
     """Read the model in ``path``; ``format`` overrides the extension (one of :data:`FORMATS`).
 
     ``constants`` (PRISM and JANI only) gives values to undefined constants; ``labels`` keeps
     only those labels as APs (for models with more than 64 labels; DRN, explicit, PRISM, JANI).
     A ``.tra`` file needs its ``.lab`` beside it; a ``.sta`` there names the states.
+
+    ``build_only`` (PRISM; ignored for the other formats): Storm builds only these
+    labels (and ``init``), without state valuations and choice labels, as Storm itself builds
+    a model for one property, so states and actions get generic names. It is what ``check``
+    needs (max Pr reads labels only) and saves Storm about a quarter of its build on a large
+    model. A name that is not one of the model's labels builds every label instead, so that
+    the unknown-AP error can list them.
     """
     fmt = format_of(path, format)
     p = Path(path)
@@ -98,7 +106,7 @@ def load_model(path: str | os.PathLike[str], format: str | None = None,
         sta_arg = os.fspath(sta) if sta.is_file() else None
         return _native(lambda: MDP.from_explicit(os.fspath(p), os.fspath(lab), sta_arg,
                                                  labels=label_list), p)
-    return _through_storm(p, fmt, constants, label_list)
+    return _through_storm(p, fmt, constants, label_list, build_only)
 
 
 def _native(read: Any, path: Path) -> MDP:
@@ -226,10 +234,19 @@ def _instantiate(storm: Any, path: Path, model: Any, constants: Constants) -> An
     return model
 
 
-def _builder_options(storm: Any) -> Any:
+def _builder_options(storm: Any, model: Any = None, only: Sequence[str] | None = None) -> Any:
     """What the core reads of Storm's model: every label, the choice labels (action names) and
     the state valuations (state names).  Not ``build_full``, whose choice origins and the rest
-    double the build and export time of a large model (516k states: 22 s against 13 s)."""
+    double the build and export time of a large model (516k states: 22 s against 13 s).
+
+    With ``only`` (labels all of which ``model`` declares): those labels alone, through
+    properties that name them (Storm keeps the labels its formulas read). Two of them: for a
+    single reachability property Storm also makes the target states absorbing (its "terminal
+    states"), which would change the model for any other formula."""
+    if only is not None:
+        atoms = " | ".join(f'"{name}"' for name in only) or "true"
+        props = storm.parse_properties(f"P=? [F ({atoms})]; P=? [G ({atoms})]", model)
+        return storm.BuilderOptions(props)
     options = storm.BuilderOptions()
     options.set_build_all_labels()
     options.set_build_choice_labels()
@@ -237,7 +254,19 @@ def _builder_options(storm: Any) -> Any:
     return options
 
 
-def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str] | None) -> MDP:
+def _only_labels(model: Any, fmt: str, build_only: Sequence[str] | None) -> list[str] | None:
+    """The labels to build for ``build_only``: None (every label) unless the model is a PRISM
+    program that declares each of them (``init`` is built anyway; ``deadlock`` and a name the
+    program lacks need the full build)."""
+    if build_only is None or fmt != "prism":
+        return None
+    wanted = sorted(set(build_only) - {"init"})
+    declared = {label.name for label in model.labels}
+    return wanted if set(wanted) <= declared else None
+
+
+def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str] | None,
+                   build_only: Sequence[str] | None = None) -> MDP:
     """Build the explicit model with Storm and hand it to the core as arrays."""
     storm = _stormpy()
     model = _parse(storm, path, fmt)
@@ -246,9 +275,11 @@ def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str]
         raise MdpError(f"{path}: a {kind} model; ldgba-rl needs an MDP or DTMC (for a CTMC, "
                        f"use its embedded DTMC if the timing does not matter to the task)")
     model = _instantiate(storm, path, model, constants)
+    # A label filter names labels to keep, which the model must then have: every label.
+    only = _only_labels(model, fmt, build_only) if labels is None else None
     try:
         with _quiet(storm):
-            built = storm.build_model(model, options=_builder_options(storm))
+            built = storm.build_model(model, options=_builder_options(storm, model, only))
     except Exception as e:
         raise MdpError(f"{path}: Storm cannot build the model: {_storm_message(e)}") from None
     kind = _type_name(built.model_type)
