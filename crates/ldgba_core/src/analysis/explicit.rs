@@ -363,8 +363,8 @@ impl LdgbaProduct {
         });
         // The plain-LDGBA mode has a single frontier value: its state numbers are exactly
         // the (sl, q) pairs, and its row layout is that of every other mode.
-        let base = Product::with_hard(
-            mdp,
+        let base = Product::with_hard_owned(
+            mdp.clone(),
             aut,
             hard.as_ref(),
             ProductMode::PlainLdgba,

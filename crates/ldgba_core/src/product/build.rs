@@ -197,6 +197,33 @@ impl Product {
         reward: RewardConfig,
         max_pairs: u64,
     ) -> Result<Product, ProductError> {
+        Product::compile(mdp.clone(), aut, hard, (mode, reward, max_pairs), true)
+    }
+
+    /// [`Product::with_hard`] of an MDP the caller gives away: the product keeps it,
+    /// normalized, instead of a copy. For products no learner runs on (the analyses'): kept
+    /// apart because on durable the learner ran 20 % slower on a product built this way, for
+    /// the heap layout (docs/performance.md, fourth pass).
+    pub(crate) fn with_hard_owned(
+        mdp: Mdp,
+        aut: &Automaton,
+        hard: Option<&HardSpec>,
+        mode: ProductMode,
+        reward: RewardConfig,
+        max_pairs: u64,
+    ) -> Result<Product, ProductError> {
+        Product::compile(mdp, aut, hard, (mode, reward, max_pairs), false)
+    }
+
+    /// Compile the product of `mdp`; `copy`: keep a copy of its normalized form (the
+    /// learner's products), else the normalized form itself.
+    fn compile(
+        mdp: Mdp,
+        aut: &Automaton,
+        hard: Option<&HardSpec>,
+        (mode, reward, max_pairs): (ProductMode, RewardConfig, u64),
+        copy: bool,
+    ) -> Result<Product, ProductError> {
         reward.validate().map_err(ProductError::Reward)?;
         if mode == ProductMode::Rabin && reward.mode == super::RewardMode::Lexicographic {
             // Its satisfaction value reads generalized Büchi marks; Rabin pairs are not that.
@@ -208,10 +235,10 @@ impl Product {
         }
         // Canonical successor and label order, so that a product rebuilt from a saved MDP
         // samples exactly like the original.
-        let mdp = &mdp
-            .clone()
+        let normalized = mdp
             .normalized()
             .map_err(|e| ProductError::Mdp(e.to_string()))?;
+        let mdp = &normalized;
         // Never silently wrong: every mode but the Rabin baseline reads an LDGBA the product
         // can follow without guessing a letter choice; anything else is converted first
         // (automaton/convert, docs/translator.md). An automaton that already is one is kept.
@@ -281,10 +308,10 @@ impl Product {
             n_h,
             hard_next,
             hard: None,
-            mdp: mdp.clone(),
             automaton: aut.clone(),
             action_names: mdp.action_names.clone(),
             state_names: mdp.state_names.clone(),
+            mdp: if copy { normalized.clone() } else { normalized },
             label_aps: labels.label_aps,
         };
         if let Some(spec) = hard {
