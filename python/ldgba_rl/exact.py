@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import AbstractContextManager, nullcontext
 from typing import Any
 
@@ -53,16 +54,19 @@ def exact(
     step = phase or (lambda _what: nullcontext())
     product = policy.product
     n = product.num_states
-    with step(f"evaluating the policy exactly ({n} product states)"):
-        ev = evaluate(product, policy)
-    if optimum:
-        with step(f"comparing with the optimum (value iteration on {n} product states)"):
-            opt: dict[str, Any] = compare_optimum(product, policy=policy)
-    else:
-        opt = {"optimal_value": None, "gap": None, "fraction_optimal_actions": None}
-    # With a hard task, max Pr of both tasks (its monitor is the product's).
-    with step("computing max Pr(phi) (end components, interval iteration)"):
-        feas = feasibility(product.mdp, product.automaton, hard=product.hard)
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        # max Pr(φ) on another core meanwhile: the core's analyses release the GIL. With a
+        # hard task, max Pr of both tasks (its monitor is the product's).
+        max_pr = pool.submit(feasibility, product.mdp, product.automaton, hard=product.hard)
+        with step(f"evaluating the policy exactly ({n} product states)"):
+            ev = evaluate(product, policy)
+        if optimum:
+            with step(f"comparing with the optimum (value iteration on {n} product states)"):
+                opt: dict[str, Any] = compare_optimum(product, policy=policy)
+        else:
+            opt = {"optimal_value": None, "gap": None, "fraction_optimal_actions": None}
+        with step("computing max Pr(phi) (end components, interval iteration)"):
+            feas = max_pr.result()
     extra: dict[str, Any] = {} if product.hard is None else {
         "p_hard_violation": ev.p_hard_violation}
     if not optimum:
