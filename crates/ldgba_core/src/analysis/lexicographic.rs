@@ -76,12 +76,17 @@ pub fn lexicographic_optimum(
     sat: SatValue,
 ) -> Result<(Optimum, SatOptimum), AnalysisError> {
     let (n, np) = (p.num_states() as usize, p.num_pairs());
-    let live = reachable(p, starts);
-    // One enumeration of the product for both stages.
-    let (rows, [sw, rw]) =
-        Rows::build(p, &live, |st| [sat.reward(p, st), (st.reward, st.discount)]);
+    // The sure states and the rows read only the product: one on each of two cores.
+    let (sure, (rows, [sw, rw])) = rayon::join(
+        || sure_states(p, starts, sat),
+        || {
+            let live = reachable(p, starts);
+            // One enumeration of the product for both stages.
+            Rows::build(p, &live, |st| [sat.reward(p, st), (st.reward, st.discount)])
+        },
+    );
+    let sure = sure?;
     let sat_res = sat.residual(p, tol);
-    let sure = sure_states(p, starts, sat)?;
     let (one, known) = if sat == SatValue::Probability {
         // Pr(φ) = 1 and Pr(φ) = 0 from the graph alone: the sweeps only run in between.
         let (one, zero) = prob01(&rows, &sw, &sure);
