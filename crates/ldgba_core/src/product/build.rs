@@ -225,14 +225,7 @@ impl Product {
         copy: bool,
     ) -> Result<Product, ProductError> {
         reward.validate().map_err(ProductError::Reward)?;
-        if mode == ProductMode::Rabin && reward.mode == super::RewardMode::Lexicographic {
-            // Its satisfaction value reads generalized Büchi marks; Rabin pairs are not that.
-            return Err(ProductError::Reward(
-                "reward 'lexicographic' needs an LDGBA product; with mode 'rabin' (the DRA \
-                 baseline) set reward = 'multi-discount' or 'paper'"
-                    .into(),
-            ));
-        }
+        check_reward_mode(mode, &reward, None)?;
         // Canonical successor and label order, so that a product rebuilt from a saved MDP
         // samples exactly like the original.
         let normalized = mdp
@@ -250,18 +243,7 @@ impl Product {
             &*converted
         };
         let acceptance = ProductAcceptance::of(aut, mode)?;
-        if mode == ProductMode::PlainLdgba
-            && reward.mode == super::RewardMode::Lexicographic
-            && aut.num_sets >= 2
-        {
-            // Its satisfaction value is paid per frontier round; without a frontier a round
-            // needs one edge with every mark, so the value would read 0 (docs/objective.md).
-            return Err(ProductError::Reward(
-                "reward 'lexicographic' counts frontier rounds; with mode 'plain' and several \
-                 acceptance sets set reward = 'multi-discount' or 'paper', or use mode 'relaxed'"
-                    .into(),
-            ));
-        }
+        check_reward_mode(mode, &reward, Some(aut.num_sets))?;
         let q0 = single_start(aut)?;
         let arrays = MdpArrays::of(mdp);
         let mut labels = Labels::of(mdp, aut)?;
@@ -315,17 +297,21 @@ impl Product {
             label_aps: labels.label_aps,
         };
         if let Some(spec) = hard {
-            let penalty = spec
-                .penalty
-                .unwrap_or_else(|| product.default_hard_penalty());
-            if !penalty.is_finite() || penalty < 0.0 {
-                return Err(ProductError::Reward(format!(
-                    "hard_penalty must be finite and >= 0, got {penalty}"
-                )));
-            }
-            product.hard = Some((spec.monitor.clone(), penalty));
+            product.set_hard(spec)?;
         }
         Ok(product)
+    }
+
+    /// Attach the hard task's monitor and its penalty (the default one where unset).
+    fn set_hard(&mut self, spec: &HardSpec) -> Result<(), ProductError> {
+        let penalty = spec.penalty.unwrap_or_else(|| self.default_hard_penalty());
+        if !penalty.is_finite() || penalty < 0.0 {
+            return Err(ProductError::Reward(format!(
+                "hard_penalty must be finite and >= 0, got {penalty}"
+            )));
+        }
+        self.hard = Some((spec.monitor.clone(), penalty));
+        Ok(())
     }
 
     /// The default penalty of a hard violation: large enough that a move into the sink is
@@ -349,4 +335,33 @@ impl Product {
         };
         most * (2.0 + 1.0 / (1.0 - hi)) / lo
     }
+}
+
+/// The rewards a mode cannot take: the lexicographic reward reads generalized Büchi marks
+/// per frontier round, so not a Rabin product, nor a plain one with several sets (`sets`,
+/// once the automaton is known), where a round needs one edge with every mark and the
+/// value would read 0 (docs/objective.md).
+fn check_reward_mode(
+    mode: ProductMode,
+    reward: &RewardConfig,
+    sets: Option<u32>,
+) -> Result<(), ProductError> {
+    if reward.mode != super::RewardMode::Lexicographic {
+        return Ok(());
+    }
+    if mode == ProductMode::Rabin {
+        return Err(ProductError::Reward(
+            "reward 'lexicographic' needs an LDGBA product; with mode 'rabin' (the DRA \
+             baseline) set reward = 'multi-discount' or 'paper'"
+                .into(),
+        ));
+    }
+    if mode == ProductMode::PlainLdgba && sets.is_some_and(|n| n >= 2) {
+        return Err(ProductError::Reward(
+            "reward 'lexicographic' counts frontier rounds; with mode 'plain' and several \
+             acceptance sets set reward = 'multi-discount' or 'paper', or use mode 'relaxed'"
+                .into(),
+        ));
+    }
+    Ok(())
 }
