@@ -119,12 +119,19 @@ pub enum LearningRate {
     Constant(f64),
 }
 
+/// Visit count from which α = n^-½ is taken as 1/√n: the trainer's α table ends there.
+pub(crate) const SQRT_FROM: u32 = 1 << 16;
+
 impl LearningRate {
     /// α after `n` visits.
     #[inline]
     pub fn at(&self, n: u32) -> f64 {
         match *self {
             LearningRate::Inverse => 1.0 / n as f64,
+            // The default ω past the trainer's table: `powf` took a third of a training
+            // step there, a square root costs a fraction of it and is within an ulp of it
+            // (docs/performance.md); below, `powf` keeps the runs recorded before it.
+            LearningRate::Polynomial(w) if w == 0.5 && n >= SQRT_FROM => 1.0 / (n as f64).sqrt(),
             LearningRate::Polynomial(w) => (n as f64).powf(-w),
             LearningRate::Constant(c) => c,
         }

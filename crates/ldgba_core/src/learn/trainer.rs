@@ -105,7 +105,7 @@ pub struct EpisodeStats {
     pub rounds: Vec<u32>,
 }
 
-const ALPHA_TABLE: usize = 1 << 16;
+const ALPHA_TABLE: usize = super::schedule::SQRT_FROM as usize;
 
 /// A Q-learning run in progress; `run` continues it, so training can go in chunks.
 #[derive(Clone, Debug)]
