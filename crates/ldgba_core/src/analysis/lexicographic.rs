@@ -11,7 +11,7 @@ use super::explicit::{Moves, DEFAULT_MAX_STATES};
 use super::mec::decompose;
 use super::prob01::{prob01, Reverse};
 use super::rows::{Rows, Weights};
-use super::value_iteration::{reachable, Optimum};
+use super::value_iteration::{by_product_state, Optimum};
 use crate::product::{Product, Step};
 
 /// The satisfaction half of a lexicographic optimum.
@@ -75,17 +75,24 @@ pub fn lexicographic_optimum(
     max_sweeps: usize,
     sat: SatValue,
 ) -> Result<(Optimum, SatOptimum), AnalysisError> {
-    let (n, np) = (p.num_states() as usize, p.num_pairs());
+    let np = p.num_pairs();
     // The sure states and the rows read only the product: one on each of two cores.
-    let (sure, (rows, [sw, rw])) = rayon::join(
+    let (sure, rows) = rayon::join(
         || sure_states(p, starts, sat),
+        // One enumeration of the product for both stages.
         || {
-            let live = reachable(p, starts);
-            // One enumeration of the product for both stages.
-            Rows::build(p, &live, |st| [sat.reward(p, st), (st.reward, st.discount)])
+            Rows::reachable(p, starts, |st| {
+                [sat.reward(p, st), (st.reward, st.discount)]
+            })
         },
     );
-    let sure = sure?;
+    let (rows, [sw, rw], ids) = rows;
+    // From here on states are numbered as the rows number them.
+    let n = ids.len();
+    let sure: Vec<bool> = {
+        let sure = sure?;
+        ids.iter().map(|&x| sure[x as usize]).collect()
+    };
     let sat_res = sat.residual(p, tol);
     let (one, known) = if sat == SatValue::Probability {
         // Pr(φ) = 1 and Pr(φ) = 0 from the graph alone: the sweeps only run in between.
@@ -97,32 +104,31 @@ pub fn lexicographic_optimum(
     };
     let mut sv: Vec<f64> = one.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
     let (s_sweeps, s_res) = rows.iterate(&sw, &mut sv, (Some(&known), None), sat_res, max_sweeps);
-    let sq = rows.q_table(&sw, &sv, None, (np, f64::NEG_INFINITY));
+    // Per row, in row order: the reads stay sequential.
+    let sq = rows.row_q(&sw, &sv);
     let near_best: Vec<bool> = (0..rows.len())
-        .map(|i| {
-            let x = rows.state[i] as usize;
-            near(sq[rows.q_index[i]], sv[x], SAT_ACTION_TOLERANCE)
-        })
+        .map(|i| near(sq[i], sv[rows.state[i] as usize], SAT_ACTION_TOLERANCE))
         .collect();
     let keep = progress(&rows, &sw, n, &near_best, (&sure, &sv));
     drop(sw);
     let mut values = vec![0.0; n];
     let (sweeps, res) = rows.iterate(&rw, &mut values, (None, Some(&keep)), tol, max_sweeps);
-    let q = rows.q_table(&rw, &values, Some(&keep), (np, f64::NEG_INFINITY));
-    let sat_q = sq
-        .iter()
-        .map(|&v| if v.is_finite() { v } else { 0.0 })
-        .collect();
+    let q = rows.q_table(
+        &rows.row_q(&rw, &values),
+        Some(&keep),
+        (np, f64::NEG_INFINITY),
+    );
+    let sat_q = rows.q_table(&sq, None, (np, 0.0));
     Ok((
         Optimum {
-            values,
+            values: by_product_state(p, &ids, &values),
             q,
             sweeps: sweeps + s_sweeps,
             // Either stage stopping early leaves the optimum unconverged.
             residual: res.max(s_res),
         },
         SatOptimum {
-            values: sv,
+            values: by_product_state(p, &ids, &sv),
             q: sat_q,
             sweeps: s_sweeps,
         },
@@ -151,8 +157,7 @@ fn progress(
         dist[x as usize] = 0;
     }
     while let Some(y) = queue.pop_front() {
-        for i in rev.rows_into(y) {
-            let x = rows.state[i] as usize;
+        for (_, x) in rev.rows_into(y) {
             if dist[x] == u32::MAX && sv[x] > 0.0 {
                 dist[x] = dist[y as usize] + 1;
                 queue.push_back(x as u32);

@@ -4,12 +4,15 @@
 
 use super::rows::{Rows, Weights};
 
-/// The rows with an edge into each state: `row[start[y]..start[y + 1]]` for state y, over
-/// the successors of positive weight of the rows `admit` accepts (self-loops are not rows'
-/// successors, see [`Rows`]).
+/// The rows with an edge into each state, and their states: `row[start[y]..start[y + 1]]`
+/// for state y, over the successors of positive weight of the rows `admit` accepts
+/// (self-loops are not rows' successors, see [`Rows`]). The row's state is stored beside
+/// it because a backward search reads it for every edge, and a lookup in the rows would
+/// miss the cache on a large model.
 pub(crate) struct Reverse {
     start: Vec<u32>,
     row: Vec<u32>,
+    state: Vec<u32>,
 }
 
 impl Reverse {
@@ -27,20 +30,26 @@ impl Reverse {
         }
         let mut fill = start.clone();
         let mut row = vec![0u32; start[n] as usize];
+        let mut state = vec![0u32; start[n] as usize];
         for i in (0..rows.len()).filter(|&i| admit(i)) {
             for k in edges(i) {
                 let y = rows.next[k] as usize;
                 row[fill[y] as usize] = i as u32;
+                state[fill[y] as usize] = rows.state[i];
                 fill[y] += 1;
             }
         }
-        Reverse { start, row }
+        Reverse { start, row, state }
     }
 
-    /// The rows with an edge into `y`.
-    pub fn rows_into(&self, y: u32) -> impl Iterator<Item = usize> + '_ {
-        let (a, b) = (self.start[y as usize], self.start[y as usize + 1]);
-        self.row[a as usize..b as usize].iter().map(|&i| i as usize)
+    /// The rows with an edge into `y`, each with its state.
+    pub fn rows_into(&self, y: u32) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let (a, b) = (
+            self.start[y as usize] as usize,
+            self.start[y as usize + 1] as usize,
+        );
+        let states = self.state[a..b].iter().map(|&x| x as usize);
+        self.row[a..b].iter().map(|&i| i as usize).zip(states)
     }
 }
 
@@ -68,8 +77,7 @@ pub(crate) fn prob01(rows: &Rows, w: &Weights, target: &[bool]) -> (Vec<bool>, V
         let mut seen: Vec<bool> = target.to_vec();
         let mut stack: Vec<u32> = (0..n as u32).filter(|&x| target[x as usize]).collect();
         while let Some(y) = stack.pop() {
-            for i in rev.rows_into(y) {
-                let x = rows.state[i] as usize;
+            for (i, x) in rev.rows_into(y) {
                 if !seen[x] && inside(i) {
                     seen[x] = true;
                     stack.push(x as u32);

@@ -10,13 +10,17 @@
 use super::prob01::Reverse;
 use crate::product::{Product, ProductMode, Step};
 
+/// [`Rows::reachable`]'s marks of a product state not yet numbered.
+const UNSEEN: u32 = u32::MAX;
+const SEEN: u32 = u32::MAX - 1;
+
 /// Full sweeps [`Rows::iterate`] runs before it follows the changes alone.
 const PLAIN_SWEEPS: usize = 2;
 
 /// The rows of the pairs, grouped by state, and their successors other than the state itself.
 #[derive(Default)]
 pub(crate) struct Rows {
-    /// The state of each row.
+    /// The state of each row (in the numbering of the rows' builder).
     pub state: Vec<u32>,
     /// The Q-table index of each row.
     pub q_index: Vec<usize>,
@@ -40,33 +44,67 @@ pub(crate) struct Weights {
 }
 
 impl Rows {
-    /// The rows of every pair of the states `live` marks (a standard product: only the
-    /// allowed pairs), states ascending, with `K` objectives: `rd(step)[k]` is an outcome's
-    /// reward and discount for objective `k`.
-    pub fn build<const K: usize>(
+    /// The rows of every pair of the states reachable from `starts` by allowed moves (a
+    /// standard product: only the allowed pairs), with `K` objectives: `rd(step)[k]` is an
+    /// outcome's reward and discount for objective `k`; and the product state of each of the
+    /// rows' states.
+    ///
+    /// The rows number their states 0, 1, … in the order a depth-first search takes them
+    /// (then the successors only a disallowed pair reaches), so that a sweep reads the
+    /// per-state arrays in order and a state's successors sit near it, and Gauss–Seidel
+    /// sees a successor's new value sooner than in the product's order (durable-1m: 15
+    /// sweeps instead of 35, docs/performance.md). One enumeration of the product finds the
+    /// states and builds their rows.
+    pub fn reachable<const K: usize>(
         p: &Product,
-        live: &[bool],
+        starts: &[u32],
         rd: impl Fn(&Step) -> [(f64, f64); K],
-    ) -> (Rows, [Weights; K]) {
+    ) -> (Rows, [Weights; K], Vec<u32>) {
         let standard = p.mode == ProductMode::Standard;
         let mut rows = Rows::default();
         let mut w: [Weights; K] = std::array::from_fn(|_| Weights::default());
-        // The per-row arrays at their size at once (at most every pair of the live states),
-        // and the successors at one per row to start: no copy of them while they grow.
-        let pairs: usize = (0..p.num_states())
-            .filter(|&x| live[x as usize])
-            .map(|x| p.row(x).1)
-            .sum();
-        rows.reserve(pairs, &mut w);
-        for x in (0..p.num_states()).filter(|&x| live[x as usize]) {
+        // Room for every pair at once, so no array is copied while it grows; the pages of
+        // pairs never reached are never touched.
+        rows.reserve(p.num_pairs(), &mut w);
+        // Per product state: UNSEEN, SEEN (on the stack), or its number once taken.
+        let mut local = vec![UNSEEN; p.num_states() as usize];
+        let mut ids: Vec<u32> = Vec::new();
+        let mut stack: Vec<u32> = Vec::new();
+        for &x in starts {
+            if std::mem::replace(&mut local[x as usize], SEEN) == UNSEEN {
+                stack.push(x);
+            }
+        }
+        while let Some(x) = stack.pop() {
+            let me = ids.len() as u32;
+            local[x as usize] = me;
+            ids.push(x);
             let (off, len) = p.row(x);
             for u in 0..len as u32 {
-                if !standard || p.allowed(x, u) {
-                    rows.push(p, (x, u), off + u as usize, &mut w, &rd);
+                let allowed = p.allowed(x, u);
+                if standard && !allowed {
+                    continue;
+                }
+                let from = rows.next.len();
+                rows.push(p, (x, u), (off + u as usize, me), &mut w, &rd);
+                if allowed {
+                    for &y in &rows.next[from..] {
+                        if local[y as usize] == UNSEEN {
+                            local[y as usize] = SEEN;
+                            stack.push(y);
+                        }
+                    }
                 }
             }
         }
-        (rows, w)
+        for y in rows.next.iter_mut() {
+            if local[*y as usize] >= SEEN {
+                local[*y as usize] = ids.len() as u32;
+                ids.push(*y);
+            }
+            *y = local[*y as usize];
+        }
+        (rows, w, ids)
     }
 
     /// Room for `pairs` more rows (and as many successors) without reallocating.
@@ -82,12 +120,13 @@ impl Rows {
         }
     }
 
-    /// Append the row of pair (x, u) with Q-table index `qi`.
+    /// Append the row of pair (x, u) with Q-table index `qi`, for the rows' state `me`
+    /// (x itself, or its number in the builder's numbering).
     pub fn push<const K: usize>(
         &mut self,
         p: &Product,
         (x, u): (u32, u32),
-        qi: usize,
+        (qi, me): (usize, u32),
         w: &mut [Weights; K],
         rd: &impl Fn(&Step) -> [(f64, f64); K],
     ) {
@@ -95,7 +134,7 @@ impl Rows {
             self.start.push(0);
             self.group.push(0);
         }
-        if self.state.last().is_some_and(|&last| last != x) {
+        if self.state.last().is_some_and(|&last| last != me) {
             self.group.push(self.state.len());
         }
         let (mut base, mut stay) = ([0.0; K], [0.0; K]);
@@ -119,7 +158,7 @@ impl Rows {
             w[k].base.push(base[k]);
             w[k].stay.push(stay[k]);
         }
-        self.state.push(x);
+        self.state.push(me);
         self.q_index.push(qi);
         self.start.push(self.next.len());
     }
@@ -212,8 +251,7 @@ impl Rows {
         let (mut now, mut next) = (vec![false; n], vec![false; n]);
         // A predecessor computed before a change in the last full sweep has not seen it.
         for &y in &changed {
-            for i in rev.rows_into(y) {
-                let x = self.state[i] as usize;
+            for (_, x) in rev.rows_into(y) {
                 if pos[x] < pos[y as usize] {
                     now[x] = true;
                 }
@@ -235,8 +273,7 @@ impl Rows {
                 };
                 residual = residual.max(d);
                 if d != 0.0 {
-                    for i in rev.rows_into(x as u32) {
-                        let y = self.state[i] as usize;
+                    for (_, y) in rev.rows_into(x as u32) {
                         // Later in this sweep, or in the next one.
                         if pos[y] > g as u32 {
                             now[y] = true;
@@ -279,18 +316,24 @@ impl Rows {
         }
     }
 
-    /// The Q-table of `values`: Q of every admitted row, `fill` elsewhere (`pairs` entries).
+    /// Q of every row under `values`, in row order.
+    pub fn row_q(&self, w: &Weights, values: &[f64]) -> Vec<f64> {
+        (0..self.len())
+            .map(|i| self.c(w, i, values) + w.stay[i] * values[self.state[i] as usize])
+            .collect()
+    }
+
+    /// A Q-table (`pairs` entries) holding `row_q` of every row `keep` admits (all without
+    /// it), `fill` elsewhere.
     pub fn q_table(
         &self,
-        w: &Weights,
-        values: &[f64],
+        row_q: &[f64],
         keep: Option<&[bool]>,
         (pairs, fill): (usize, f64),
     ) -> Vec<f64> {
         let mut q = vec![fill; pairs];
         for i in (0..self.len()).filter(|&i| keep.is_none_or(|k| k[i])) {
-            let x = self.state[i] as usize;
-            q[self.q_index[i]] = self.c(w, i, values) + w.stay[i] * values[x];
+            q[self.q_index[i]] = row_q[i];
         }
         q
     }

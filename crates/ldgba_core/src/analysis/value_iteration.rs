@@ -63,17 +63,26 @@ pub fn start_states(p: &Product, random_start: bool) -> Vec<u32> {
 
 /// Gauss–Seidel value iteration until the largest change is below `tol` (or `max_sweeps`).
 pub fn value_iteration(p: &Product, starts: &[u32], tol: f64, max_sweeps: usize) -> Optimum {
-    let live = reachable(p, starts);
-    let (rows, [w]) = Rows::build(p, &live, |st| [(st.reward, st.discount)]);
-    let mut values = vec![0.0f64; p.num_states() as usize];
+    let (rows, [w], ids) = Rows::reachable(p, starts, |st| [(st.reward, st.discount)]);
+    let mut values = vec![0.0f64; ids.len()];
     let (sweeps, residual) = rows.iterate(&w, &mut values, (None, None), tol, max_sweeps);
-    let q = rows.q_table(&w, &values, None, (p.num_pairs(), 0.0));
+    let q = rows.q_table(&rows.row_q(&w, &values), None, (p.num_pairs(), 0.0));
     Optimum {
-        values,
+        values: by_product_state(p, &ids, &values),
         q,
         sweeps,
         residual,
     }
+}
+
+/// Per product state (0 for the states `ids` does not number) the value of the state
+/// numbered like it in `ids` (see [`Rows::reachable`]).
+pub(crate) fn by_product_state(p: &Product, ids: &[u32], values: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; p.num_states() as usize];
+    for (&x, &v) in ids.iter().zip(values) {
+        out[x as usize] = v;
+    }
+    out
 }
 
 /// Discounted value of a deterministic policy (iterative evaluation to tolerance `tol`).
@@ -106,7 +115,7 @@ pub fn policy_value(
                 stack.push(st.next);
             }
         });
-        rows.push(p, (x, u), 0, &mut w, &rd);
+        rows.push(p, (x, u), (0, x), &mut w, &rd);
     }
     let mut v = vec![0.0f64; n];
     rows.iterate(&w[0], &mut v, (None, None), tol, max_sweeps);
