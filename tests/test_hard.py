@@ -81,6 +81,10 @@ def test_learned_policy_never_violates_the_hard_task(product: RelaxedProduct) ->
     f_hard = L.feasibility(case1_mdp(), Automaton.from_ltl(SOFT), hard="G !obs")
     f_soft = L.feasibility(case1_mdp(), Automaton.from_ltl(PHI1))
     assert f_hard.max_p_phi == pytest.approx(f_soft.max_p_phi, abs=1e-6)
+    # From the product itself (its MDP, automaton and monitor, not copied): the same bounds.
+    f_of = L.feasibility_of(product)
+    assert (f_of.lower, f_of.upper) == (f_hard.lower, f_hard.upper)
+    assert f_of.product_states == f_hard.product_states
 
 
 def test_a_policy_that_walks_into_obs_is_caught(product: RelaxedProduct) -> None:

@@ -676,6 +676,14 @@ def feasibility(
 ) -> Feasibility:
     """max Pr(φ) over all policies (maximal end components, interval iteration)."""
 
+def feasibility_of(
+    product: RelaxedProduct,
+    *,
+    epsilon: float = ...,
+    max_states: int = ...,
+) -> Feasibility:
+    """``feasibility`` of the product's MDP, automaton and hard task, without copying the MDP."""
+
 def evaluate(
     product: RelaxedProduct,
     policy: Policy,

@@ -9,7 +9,15 @@ from concurrent.futures import ThreadPoolExecutor
 from contextlib import AbstractContextManager, nullcontext
 from typing import Any
 
-from ldgba_rl._ldgba import MDP, Automaton, Policy, compare_optimum, evaluate, feasibility
+from ldgba_rl._ldgba import (
+    MDP,
+    Automaton,
+    Policy,
+    compare_optimum,
+    evaluate,
+    feasibility,
+    feasibility_of,
+)
 
 EXACT_KEYS = (
     "p_accept",
@@ -56,8 +64,9 @@ def exact(
     n = product.num_states
     with ThreadPoolExecutor(max_workers=1) as pool:
         # max Pr(φ) on another core meanwhile: the core's analyses release the GIL. With a
-        # hard task, max Pr of both tasks (its monitor is the product's).
-        max_pr = pool.submit(feasibility, product.mdp, product.automaton, hard=product.hard)
+        # hard task, max Pr of both tasks (its monitor is the product's). `feasibility_of`
+        # reads the product's MDP where `product.mdp` would copy it.
+        max_pr = pool.submit(feasibility_of, product)
         with step(f"evaluating the policy exactly ({n} product states)"):
             ev = evaluate(product, policy)
         if optimum:

@@ -2,8 +2,8 @@
 //! own invariants, and the paper's case 1.
 
 use ldgba_core::analysis::{
-    evaluate, feasibility, guidance, mec_decomposition, policy_value, product_start, ExplicitModel,
-    ModelKind,
+    evaluate, feasibility, feasibility_of, guidance, mec_decomposition, policy_value,
+    product_start, ExplicitModel, FeasibilityOptions, ModelKind,
 };
 use ldgba_core::automaton::sccs;
 use ldgba_core::learn::Policy;
@@ -402,6 +402,12 @@ proptest! {
         // The optimal scheduler achieves the optimum, in both products with a frontier.
         for mode in [ProductMode::Relaxed, ProductMode::Standard] {
             let p = product(&m, &a, mode, RewardConfig::default());
+            // From the product, sharing its MDP: the same figures and scheduler.
+            let g = feasibility_of(&p, &FeasibilityOptions::default()).unwrap();
+            prop_assert_eq!((g.lower, g.upper, g.feasible), (f.lower, f.upper, f.feasible));
+            prop_assert_eq!((g.product_states, g.accepting_mecs), (f.product_states, f.accepting_mecs));
+            prop_assert_eq!(&g.scheduler.reach, &f.scheduler.reach);
+            prop_assert_eq!(&g.scheduler.toward, &f.scheduler.toward);
             let e = evaluate(&f.scheduler.to_policy(p.clone()).unwrap()).unwrap();
             prop_assert!((e.p_exact - f.max_p_phi).abs() < 1e-6,
                 "{:?}: scheduler {} optimum {}", mode, e.p_exact, f.max_p_phi);

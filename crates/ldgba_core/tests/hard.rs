@@ -6,7 +6,9 @@
 mod common;
 
 use common::*;
-use ldgba_core::analysis::{evaluate, feasibility_hard, feasibility_with, FeasibilityOptions};
+use ldgba_core::analysis::{
+    evaluate, feasibility_hard, feasibility_of, feasibility_with, FeasibilityOptions,
+};
 use ldgba_core::learn::{Policy, TrainConfig, Trainer};
 use ldgba_core::mdp::{Choice, Mdp, Transition};
 use ldgba_core::product::{
@@ -232,6 +234,12 @@ fn the_risky_corridor_costs_exactly_its_risk() {
     let monitor = &p.hard.as_ref().unwrap().0;
     let f = feasibility_hard(&mdp, &aut, Some(monitor), &opts).unwrap();
     assert!((f.max_p_phi - safe).abs() < 1e-6, "{}", f.max_p_phi);
+    // From the product itself (its automaton and monitor): the same figures.
+    let g = feasibility_of(&p, &opts).unwrap();
+    assert_eq!(
+        (g.lower, g.upper, g.product_states),
+        (f.lower, f.upper, f.product_states)
+    );
     assert!((feasibility_with(&mdp, &aut, &opts).unwrap().max_p_phi - 1.0).abs() < 1e-6);
 }
 

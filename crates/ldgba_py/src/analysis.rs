@@ -247,16 +247,7 @@ pub fn feasibility(
     epsilon: f64,
     max_states: usize,
 ) -> PyResult<PyFeasibility> {
-    if !(epsilon > 0.0 && epsilon < 1.0) {
-        return Err(PyValueError::new_err(format!(
-            "epsilon must be in (0, 1), got {epsilon}"
-        )));
-    }
-    let opts = FeasibilityOptions {
-        epsilon,
-        max_states,
-        ..FeasibilityOptions::default()
-    };
+    let opts = feasibility_options(epsilon, max_states)?;
     let (m, a) = (mdp.core(), automaton.core());
     let monitor = match hard {
         Some(h) => Some(crate::product::hard_monitor(py, h, m)?),
@@ -266,6 +257,38 @@ pub fn feasibility(
         analysis::feasibility_hard(m, a, monitor.as_ref(), &opts)
     })?;
     Ok(PyFeasibility { inner })
+}
+
+/// `feasibility(product.mdp, product.automaton, hard=product.hard)` without copying the
+/// product's MDP (on a large model the copies took longer than the analysis).
+#[pyfunction]
+#[pyo3(signature = (product, *, epsilon=DEFAULT_EPSILON, max_states=DEFAULT_MAX_STATES))]
+pub fn feasibility_of(
+    py: Python<'_>,
+    product: &PyProduct,
+    epsilon: f64,
+    max_states: usize,
+) -> PyResult<PyFeasibility> {
+    let opts = feasibility_options(epsilon, max_states)?;
+    let p = &**product.core();
+    let inner = core_call(py, "feasibility_of", move || {
+        analysis::feasibility_of(p, &opts)
+    })?;
+    Ok(PyFeasibility { inner })
+}
+
+/// The options of a feasibility call; `ValueError` for an epsilon outside (0, 1).
+fn feasibility_options(epsilon: f64, max_states: usize) -> PyResult<FeasibilityOptions> {
+    if !(epsilon > 0.0 && epsilon < 1.0) {
+        return Err(PyValueError::new_err(format!(
+            "epsilon must be in (0, 1), got {epsilon}"
+        )));
+    }
+    Ok(FeasibilityOptions {
+        epsilon,
+        max_states,
+        ..FeasibilityOptions::default()
+    })
 }
 
 /// Exact evaluation of a policy on `product`: induced chain, BSCCs, probabilities, costs.

@@ -43,6 +43,7 @@ fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<analysis::PyEvaluation>()?;
     m.add_class::<analysis::PyGuidance>()?;
     m.add_function(wrap_pyfunction!(analysis::feasibility, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::feasibility_of, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::compare_optimum, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::guidance, m)?)?;

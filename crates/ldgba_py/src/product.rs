@@ -242,7 +242,7 @@ impl PyProduct {
     /// The (normalized) MDP the product was built from.
     #[getter]
     fn mdp(&self) -> PyMdp {
-        PyMdp::from_core(self.inner.mdp.clone())
+        PyMdp::from_core((*self.inner.mdp).clone())
     }
 
     /// The automaton the product was built from.

@@ -375,6 +375,21 @@ impl LdgbaProduct {
             },
             DEFAULT_MAX_PAIRS,
         )?;
+        LdgbaProduct::enumerate(base, max_states)
+    }
+
+    /// The LDGBA product of an engine product's MDP, automaton and hard task: the same as
+    /// [`LdgbaProduct::with_hard`] of them, but it shares the product's normalized MDP.
+    pub fn of_product(p: &Product, max_states: usize) -> Result<Self, AnalysisError> {
+        let hard = p.hard.as_ref().map(|(monitor, _)| HardSpec {
+            monitor: monitor.clone(),
+            penalty: Some(0.0),
+        });
+        LdgbaProduct::enumerate(p.plain_ldgba(hard.as_ref())?, max_states)
+    }
+
+    /// The reachable part of a compiled plain-LDGBA product.
+    fn enumerate(base: Product, max_states: usize) -> Result<Self, AnalysisError> {
         let initial = product_start(&base);
         let model = enumerate(
             &base,

@@ -112,7 +112,7 @@ impl Scheduler {
     pub fn to_policy(&self, product: Arc<Product>) -> Result<Policy, AnalysisError> {
         let base = &self.product.base;
         let monitor = |p: &Product| p.hard.as_ref().map(|h| h.0.clone());
-        if product.mdp != base.mdp
+        if !(Arc::ptr_eq(&product.mdp, &base.mdp) || product.mdp == base.mdp)
             || product.automaton != base.automaton
             || monitor(&product) != monitor(base)
         {
@@ -160,7 +160,26 @@ pub fn feasibility_hard(
     monitor: Option<&Automaton>,
     opts: &FeasibilityOptions,
 ) -> Result<Feasibility, AnalysisError> {
-    let product = LdgbaProduct::with_hard(mdp, aut, monitor, opts.max_states)?;
+    feasibility_on(
+        LdgbaProduct::with_hard(mdp, aut, monitor, opts.max_states)?,
+        opts,
+    )
+}
+
+/// max Pr(φ ∧ hard task) of an engine product's MDP, automaton and hard task: the figures
+/// of [`feasibility_hard`] of them, without copying the MDP again.
+pub fn feasibility_of(
+    p: &Product,
+    opts: &FeasibilityOptions,
+) -> Result<Feasibility, AnalysisError> {
+    feasibility_on(LdgbaProduct::of_product(p, opts.max_states)?, opts)
+}
+
+/// max Pr on an enumerated LDGBA product.
+fn feasibility_on(
+    product: LdgbaProduct,
+    opts: &FeasibilityOptions,
+) -> Result<Feasibility, AnalysisError> {
     let m = &product.model;
     let n = m.num_states();
     let amecs = accepting_mecs(m, mec_decomposition(m, None));

@@ -14,6 +14,7 @@ use super::hard::HardError;
 use super::stages::{single_start, Labels, Layout, MdpArrays, Moves};
 use crate::automaton::Automaton;
 use crate::mdp::Mdp;
+use std::sync::Arc;
 
 /// Why a product cannot be built.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -157,8 +158,9 @@ pub struct Product {
     pub(crate) hard_next: Vec<u32>,
     /// The hard task's monitor and its penalty, if any.
     pub hard: Option<(Automaton, f64)>,
-    /// The MDP and automaton the product was built from (for saving and analysis).
-    pub mdp: Mdp,
+    /// The MDP the product was built from, normalized (for saving and analysis); shared
+    /// with the products built from this one ([`Product::plain_ldgba`]).
+    pub mdp: Arc<Mdp>,
     /// The automaton.
     pub automaton: Automaton,
     /// Names kept for tables and plots.
@@ -231,7 +233,48 @@ impl Product {
         let normalized = mdp
             .normalized()
             .map_err(|e| ProductError::Mdp(e.to_string()))?;
-        let mdp = &normalized;
+        let params = (mode, reward, max_pairs);
+        if copy {
+            Product::assemble(
+                &normalized,
+                || Arc::new(normalized.clone()),
+                aut,
+                hard,
+                params,
+            )
+        } else {
+            let shared = Arc::new(normalized);
+            Product::assemble(&shared, || shared.clone(), aut, hard, params)
+        }
+    }
+
+    /// The plain-LDGBA product of this product's MDP and automaton with the hard task
+    /// `hard`, for the analyses: it shares the normalized MDP instead of copying and
+    /// normalizing it again (on durable-1m, 2 s of the exact phase: docs/performance.md).
+    pub(crate) fn plain_ldgba(&self, hard: Option<&HardSpec>) -> Result<Product, ProductError> {
+        let reward = RewardConfig {
+            mode: crate::product::RewardMode::MultiDiscount,
+            ..RewardConfig::default()
+        };
+        let params = (ProductMode::PlainLdgba, reward, DEFAULT_MAX_PAIRS);
+        Product::assemble(
+            &self.mdp,
+            || self.mdp.clone(),
+            &self.automaton,
+            hard,
+            params,
+        )
+    }
+
+    /// Compile the product of a normalized MDP; `keep` gives the MDP the product keeps (called
+    /// once its arrays are built, so that a copy comes after them on the heap).
+    fn assemble(
+        mdp: &Mdp,
+        keep: impl FnOnce() -> Arc<Mdp>,
+        aut: &Automaton,
+        hard: Option<&HardSpec>,
+        (mode, reward, max_pairs): (ProductMode, RewardConfig, u64),
+    ) -> Result<Product, ProductError> {
         // Never silently wrong: every mode but the Rabin baseline reads an LDGBA the product
         // can follow without guessing a letter choice; anything else is converted first
         // (automaton/convert, docs/translator.md). An automaton that already is one is kept.
@@ -293,7 +336,7 @@ impl Product {
             automaton: aut.clone(),
             action_names: mdp.action_names.clone(),
             state_names: mdp.state_names.clone(),
-            mdp: if copy { normalized.clone() } else { normalized },
+            mdp: keep(),
             label_aps: labels.label_aps,
         };
         if let Some(spec) = hard {
