@@ -1,7 +1,8 @@
 //! The exact analysis of a large model, call by call, without Python (docs/performance.md,
 //! "At scale"): the seconds of the product, `compare_policy` (the optimum of the training
-//! objective against the policy that always takes action 0) and `feasibility`, and the figures
-//! they print, to compare two builds.
+//! objective against the policy that always takes action 0), `feasibility`, and both at once
+//! on two threads (as the exact phase of `train` runs them), and the figures they print, to
+//! compare two builds.
 //!
 //! `cargo run --release -p ldgba_core --example exact_scale -- MODEL.drn ['F stop']`
 
@@ -53,6 +54,14 @@ fn main() {
     });
     let f = timed("feasibility", || {
         feasibility(&mdp, &aut).expect("feasibility")
+    });
+    // As `train` and `evaluate` run them: max Pr(φ) on a second thread meanwhile.
+    timed("both at once", || {
+        std::thread::scope(|s| {
+            let f = s.spawn(|| feasibility(&mdp, &aut).expect("feasibility"));
+            compare_policy(&policy, &OptimumOptions::default()).expect("optimum");
+            f.join().expect("feasibility thread");
+        })
     });
     println!(
         "product states {}, optimal_value {:.12}, greedy_value {:.12}, sweeps {}, \
