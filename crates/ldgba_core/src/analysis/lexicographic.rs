@@ -14,13 +14,12 @@ use super::rows::{Rows, Weights};
 use super::value_iteration::{by_product_state, Optimum};
 use crate::product::{Product, Step};
 
-/// The satisfaction half of a lexicographic optimum.
+/// The satisfaction half of a lexicographic optimum (values only: its Q* per pair had no
+/// reader, and on a 10⁶-state model it cost a pass and 139 MB).
 #[derive(Clone, Debug)]
 pub struct SatOptimum {
     /// Optimal satisfaction value per product state (0 for unreachable states).
     pub values: Vec<f64>,
-    /// Satisfaction Q*, indexed like a trainer's Q-table.
-    pub q: Vec<f64>,
     /// Sweeps performed.
     pub sweeps: usize,
 }
@@ -118,7 +117,6 @@ pub fn lexicographic_optimum(
         Some(&keep),
         (np, f64::NEG_INFINITY),
     );
-    let sat_q = rows.q_table(&sq, None, (np, 0.0));
     Ok((
         Optimum {
             values: by_product_state(p, &ids, &values),
@@ -129,7 +127,6 @@ pub fn lexicographic_optimum(
         },
         SatOptimum {
             values: by_product_state(p, &ids, &sv),
-            q: sat_q,
             sweeps: s_sweeps,
         },
     ))
