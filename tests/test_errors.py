@@ -85,6 +85,7 @@ def test_public_names() -> None:
         "Evaluation",
         "Guidance",
         "feasibility",
+        "feasibility_of",
         "evaluate",
         "compare_optimum",
         "guidance",
