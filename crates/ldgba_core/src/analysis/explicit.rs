@@ -7,7 +7,7 @@
 
 use crate::automaton::Automaton;
 use crate::mdp::Mdp;
-use crate::product::{HardSpec, Product, ProductMode, RewardConfig, DEFAULT_MAX_PAIRS};
+use crate::product::{Product, ProductMode};
 use std::ops::Range;
 
 use super::error::AnalysisError;
@@ -357,35 +357,14 @@ impl LdgbaProduct {
         monitor: Option<&Automaton>,
         max_states: usize,
     ) -> Result<Self, AnalysisError> {
-        let hard = monitor.map(|m| HardSpec {
-            monitor: m.clone(),
-            penalty: Some(0.0),
-        });
-        // The plain-LDGBA mode has a single frontier value: its state numbers are exactly
-        // the (sl, q) pairs, and its row layout is that of every other mode.
-        let base = Product::with_hard_owned(
-            mdp.clone(),
-            aut,
-            hard.as_ref(),
-            ProductMode::PlainLdgba,
-            // Only its graph is read; a one-table reward, which the plain mode takes.
-            RewardConfig {
-                mode: crate::product::RewardMode::MultiDiscount,
-                ..RewardConfig::default()
-            },
-            DEFAULT_MAX_PAIRS,
-        )?;
+        let base = Product::plain_ldgba_of(mdp.clone(), aut, monitor)?;
         LdgbaProduct::enumerate(base, max_states)
     }
 
     /// The LDGBA product of an engine product's MDP, automaton and hard task: the same as
     /// [`LdgbaProduct::with_hard`] of them, but it shares the product's normalized MDP.
     pub fn of_product(p: &Product, max_states: usize) -> Result<Self, AnalysisError> {
-        let hard = p.hard.as_ref().map(|(monitor, _)| HardSpec {
-            monitor: monitor.clone(),
-            penalty: Some(0.0),
-        });
-        LdgbaProduct::enumerate(p.plain_ldgba(hard.as_ref())?, max_states)
+        LdgbaProduct::enumerate(p.plain_ldgba()?, max_states)
     }
 
     /// The reachable part of a compiled plain-LDGBA product.
@@ -412,6 +391,7 @@ impl LdgbaProduct {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::product::{RewardConfig, DEFAULT_MAX_PAIRS};
     use crate::{translate, TranslateOptions};
 
     fn two_state_mdp() -> Mdp {

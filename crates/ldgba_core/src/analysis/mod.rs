@@ -37,4 +37,4 @@ pub use lexicographic::{lexicographic_optimum, SatOptimum, SatValue, SAT_ACTION_
 pub use mec::{accepting_mecs, mec_decomposition, Mec};
 pub use optimum::{compare_policy, compare_q, optimal_policy, Comparison, OptimumOptions};
 pub use reach::{can_reach, max_reachability, prob1_states, Reachability, DEFAULT_EPSILON};
-pub use value_iteration::{policy_value, reachable, start_states, value_iteration, Optimum};
+pub use value_iteration::{policy_value, start_states, value_iteration, Optimum};

@@ -17,33 +17,6 @@ pub struct Optimum {
     pub residual: f64,
 }
 
-/// Product states reachable from the given start states.
-pub fn reachable(p: &Product, starts: &[u32]) -> Vec<bool> {
-    let mut seen = vec![false; p.num_states() as usize];
-    let mut stack: Vec<u32> = Vec::new();
-    for &x in starts {
-        if !seen[x as usize] {
-            seen[x as usize] = true;
-            stack.push(x);
-        }
-    }
-    while let Some(x) = stack.pop() {
-        let (_, len) = p.row(x);
-        for u in 0..len as u32 {
-            if !p.allowed(x, u) {
-                continue;
-            }
-            p.for_each_outcome(x, u, |_, st| {
-                if !seen[st.next as usize] {
-                    seen[st.next as usize] = true;
-                    stack.push(st.next);
-                }
-            });
-        }
-    }
-    seen
-}
-
 /// Every start state of an episode: each MDP state (or only the MDP's start state) with
 /// each of its labels, the automaton's start state and the full frontier.
 pub fn start_states(p: &Product, random_start: bool) -> Vec<u32> {

@@ -171,6 +171,25 @@ pub struct Product {
     pub label_aps: Vec<Vec<String>>,
 }
 
+/// Mode, reward and pair cap of the analyses' plain-LDGBA products: one frontier value, so
+/// state numbers are exactly the (sl, q) pairs; only the graph is read, and a one-table
+/// reward is what the plain mode takes.
+fn plain_ldgba_params() -> (ProductMode, RewardConfig, u64) {
+    let reward = RewardConfig {
+        mode: super::config::RewardMode::MultiDiscount,
+        ..RewardConfig::default()
+    };
+    (ProductMode::PlainLdgba, reward, DEFAULT_MAX_PAIRS)
+}
+
+/// The hard task of an analysis product: the monitor alone (no penalty is ever paid there).
+fn analysis_hard(monitor: Option<&Automaton>) -> Option<HardSpec> {
+    monitor.map(|m| HardSpec {
+        monitor: m.clone(),
+        penalty: Some(0.0),
+    })
+}
+
 /// Cap on the states of the LDGBA an automaton is converted to when a product is built.
 pub const CONVERT_MAX_STATES: usize = 100_000;
 
@@ -202,19 +221,18 @@ impl Product {
         Product::compile(mdp.clone(), aut, hard, (mode, reward, max_pairs), true)
     }
 
-    /// [`Product::with_hard`] of an MDP the caller gives away: the product keeps it,
-    /// normalized, instead of a copy. For products no learner runs on (the analyses'): kept
-    /// apart because on durable the learner ran 20 % slower on a product built this way, for
-    /// the heap layout (docs/performance.md, fourth pass).
-    pub(crate) fn with_hard_owned(
+    /// The plain-LDGBA product of an MDP the caller gives away, with the hard task's
+    /// `monitor` (a label it rejects ends the run), for the analyses: the product keeps the
+    /// MDP, normalized, instead of a copy. Learners' products copy it, because on durable the
+    /// learner ran 20 % slower on a product built this way, for the heap layout
+    /// (docs/performance.md, fourth pass).
+    pub(crate) fn plain_ldgba_of(
         mdp: Mdp,
         aut: &Automaton,
-        hard: Option<&HardSpec>,
-        mode: ProductMode,
-        reward: RewardConfig,
-        max_pairs: u64,
+        monitor: Option<&Automaton>,
     ) -> Result<Product, ProductError> {
-        Product::compile(mdp, aut, hard, (mode, reward, max_pairs), false)
+        let hard = analysis_hard(monitor);
+        Product::compile(mdp, aut, hard.as_ref(), plain_ldgba_params(), false)
     }
 
     /// Compile the product of `mdp`; `copy`: keep a copy of its normalized form (the
@@ -248,21 +266,18 @@ impl Product {
         }
     }
 
-    /// The plain-LDGBA product of this product's MDP and automaton with the hard task
-    /// `hard`, for the analyses: it shares the normalized MDP instead of copying and
-    /// normalizing it again (on durable-1m, 2 s of the exact phase: docs/performance.md).
-    pub(crate) fn plain_ldgba(&self, hard: Option<&HardSpec>) -> Result<Product, ProductError> {
-        let reward = RewardConfig {
-            mode: crate::product::RewardMode::MultiDiscount,
-            ..RewardConfig::default()
-        };
-        let params = (ProductMode::PlainLdgba, reward, DEFAULT_MAX_PAIRS);
+    /// [`Product::plain_ldgba_of`] this product's MDP, automaton and hard task's monitor,
+    /// sharing the normalized MDP instead of copying and normalizing it again (on
+    /// durable-1m, 2 s of the exact phase: docs/performance.md).
+    pub(crate) fn plain_ldgba(&self) -> Result<Product, ProductError> {
+        let hard = analysis_hard(self.hard.as_ref().map(|h| &h.0));
+        let keep = || self.mdp.clone();
         Product::assemble(
             &self.mdp,
-            || self.mdp.clone(),
+            keep,
             &self.automaton,
-            hard,
-            params,
+            hard.as_ref(),
+            plain_ldgba_params(),
         )
     }
 
