@@ -130,6 +130,34 @@ fn quoted_labels_rationals_and_duplicate_actions() {
 }
 
 #[test]
+fn any_buffer_size_reads_the_same_lines() {
+    // Lines inside the reader's buffer are lent from it and the others copied: every buffer
+    // size (lines crossing its end at every offset), CRLF ends and a last line without an
+    // end give the same model, the same error position and the same UTF-8 refusal.
+    let crlf = STORM_MDP.replace('\n', "\r\n");
+    let unended = STORM_MDP.trim_end().to_string();
+    let bad = STORM_MDP.replace("\t\t1 : 0.5\nstate 1", "\t\t1 : x5\nstate 1");
+    let mut not_utf8 = STORM_MDP.as_bytes().to_vec();
+    not_utf8.splice(0..0, *b"// \xff\n");
+    let whole = Mdp::from_drn(STORM_MDP).unwrap();
+    let opts = ReadOptions::default();
+    for cap in 1..64 {
+        let read = |text: &[u8]| read_drn(std::io::BufReader::with_capacity(cap, text), &opts);
+        for text in [STORM_MDP, crlf.as_str(), unended.as_str()] {
+            assert_eq!(read(text.as_bytes()).unwrap(), whole, "buffer {cap}");
+        }
+        assert_eq!(
+            syntax(read(bad.as_bytes()).unwrap_err()).1,
+            18,
+            "buffer {cap}"
+        );
+        let e = syntax(read(&not_utf8).unwrap_err());
+        assert_eq!(e.1, 1, "buffer {cap}");
+        assert!(e.3.contains("cannot read the line"), "{}", e.3);
+    }
+}
+
+#[test]
 fn errors_name_line_and_column() {
     let bad = STORM_MDP.replace("\t\t1 : 0.5\nstate 1", "\t\t1 : x5\nstate 1");
     let (format, line, column, message) = syntax(Mdp::from_drn(&bad).unwrap_err());

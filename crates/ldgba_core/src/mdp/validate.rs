@@ -13,7 +13,7 @@ impl Mdp {
     /// Duplicate successors or labels and zero-probability entries are accepted here (the sum
     /// is what matters); [`Mdp::normalized`] removes them.
     pub fn validate(&self) -> Result<(), MdpError> {
-        self.check_shape()?;
+        self.check_shape(false)?;
         self.check_entries()?;
         self.check_choices_and_labels()
     }
@@ -101,10 +101,20 @@ impl Mdp {
     /// zero-probability entries, sort successors by state and labels by bitmask, then validate.
     ///
     /// Choices keep their order: builders and JSON files give actions a meaningful order.
-    pub fn normalized(mut self) -> Result<Mdp, MdpError> {
+    pub fn normalized(self) -> Result<Mdp, MdpError> {
+        self.normalize(false)
+    }
+
+    /// [`Mdp::normalized`] of a model whose state names its reader has already made
+    /// distinct (hashing millions of names again took a fifth of reading a large file).
+    pub(crate) fn normalized_distinct_states(self) -> Result<Mdp, MdpError> {
+        self.normalize(true)
+    }
+
+    fn normalize(mut self, states_distinct: bool) -> Result<Mdp, MdpError> {
         // Reject NaN and out-of-range values before merging, where they would be summed away
         // or hidden inside a merged total and reported with a less useful value.
-        self.check_shape()?;
+        self.check_shape(states_distinct)?;
         self.check_entries()?;
         for choice in self.choices.iter_mut().flatten() {
             merge(&mut choice.transitions, |t| t.next, |t| &mut t.prob);
@@ -116,6 +126,20 @@ impl Mdp {
         self.check_entries()?;
         self.check_choices_and_labels()?;
         Ok(self)
+    }
+
+    /// Whether [`Mdp::normalized`] would return the model unchanged: it is valid and every
+    /// choice's successors and every state's labels are strictly ordered with no zero entry.
+    /// Analyses share such a model instead of copying and normalizing it again.
+    pub fn is_normalized(&self) -> bool {
+        let successors = self
+            .choices
+            .iter()
+            .flatten()
+            .all(|c| merged(c.transitions.iter().map(|t| (u64::from(t.next), t.prob))));
+        successors
+            && self.labels.iter().all(|d| merged(d.iter().copied()))
+            && self.validate().is_ok()
     }
 
     /// Map formula AP names to indices into [`Mdp::aps`] (an unknown name is an error that
@@ -133,8 +157,9 @@ impl Mdp {
             .collect()
     }
 
-    /// Sizes, lengths of the per-state vectors, the initial state and unique names.
-    fn check_shape(&self) -> Result<(), MdpError> {
+    /// Sizes, lengths of the per-state vectors, the initial state and unique names (of the
+    /// states only when not `states_distinct`).
+    fn check_shape(&self, states_distinct: bool) -> Result<(), MdpError> {
         let n = self.num_states();
         if self.aps.len() > MAX_APS {
             return Err(MdpError::too_large(
@@ -174,6 +199,9 @@ impl Mdp {
             ("action", &self.action_names),
             ("state", &self.state_names),
         ] {
+            if kind == "state" && (states_distinct || default_names(names)) {
+                continue;
+            }
             let mut seen = FxHashSet::default();
             seen.reserve(names.len());
             if let Some(dup) = names.iter().find(|name| !seen.insert(name.as_str())) {
@@ -223,6 +251,28 @@ pub(crate) fn len_u64(n: usize) -> u64 {
 ///
 /// A merged sum may exceed 1 by rounding (0.1 + 0.2 + 0.7); it is clamped so that it passes
 /// the per-entry range check, which only ever needs a tolerance on the total.
+/// Whether every name is the default `s<i>` of its index `i` (distinct without hashing: a
+/// name determines its index).
+fn default_names(names: &[String]) -> bool {
+    names.iter().enumerate().all(|(i, n)| {
+        n.strip_prefix('s')
+            .filter(|d| d.bytes().all(|b| b.is_ascii_digit()))
+            .and_then(|d| d.parse::<usize>().ok())
+            == Some(i)
+    })
+}
+
+/// Whether `(key, probability)` entries are as [`merge`] leaves them: keys strictly
+/// increasing, no zero probability.
+fn merged<K: Ord>(entries: impl Iterator<Item = (K, f64)>) -> bool {
+    let mut last = None;
+    entries.into_iter().all(|(k, p)| {
+        let ok = p != 0.0 && last.as_ref().is_none_or(|l| *l < k);
+        last = Some(k);
+        ok
+    })
+}
+
 fn merge<T, K: Ord>(
     entries: &mut Vec<T>,
     key: impl Fn(&T) -> K,

@@ -58,6 +58,9 @@ impl Pos {
 pub(crate) struct Lines<R> {
     reader: R,
     buf: String,
+    /// Bytes of the reader's buffer that the line last returned occupies (consumed at the
+    /// next call: a line inside the buffer is lent, not copied).
+    lent: usize,
     /// File kind, e.g. `DRN`.
     pub format: &'static str,
     /// Number of the line last returned.
@@ -70,6 +73,7 @@ impl<R: BufRead> Lines<R> {
         Lines {
             reader,
             buf: String::new(),
+            lent: 0,
             format,
             line: 0,
         }
@@ -77,13 +81,26 @@ impl<R: BufRead> Lines<R> {
 
     /// The next line without its line break and its position, or `None` at the end.
     pub fn next(&mut self) -> Result<Option<(Pos, &str)>, MdpError> {
-        self.buf.clear();
+        self.reader.consume(std::mem::take(&mut self.lent));
         self.line += 1;
         let pos = self.pos();
+        let cannot = |e: &dyn std::fmt::Display| pos.err(0, format!("cannot read the line: {e}"));
+        // A model file has millions of short lines: one found in the reader's buffer is
+        // returned from there; only a line that crosses the buffer's end is copied.
+        let found = memchr::memchr(b'\n', self.reader.fill_buf().map_err(|e| cannot(&e))?);
+        if let Some(end) = found {
+            // A second `fill_buf` returns the same buffer (it holds data): no read.
+            let buf = self.reader.fill_buf().map_err(|e| cannot(&e))?;
+            let text = buf.get(..end).unwrap_or_default();
+            let text = std::str::from_utf8(text).map_err(|e| cannot(&e))?;
+            self.lent = end + 1;
+            return Ok(Some((pos, text.trim_end_matches('\r'))));
+        }
+        self.buf.clear();
         match self.reader.read_line(&mut self.buf) {
             Ok(0) => Ok(None),
             Ok(_) => Ok(Some((pos, self.buf.trim_end_matches(['\n', '\r'])))),
-            Err(e) => Err(self.pos().err(0, format!("cannot read the line: {e}"))),
+            Err(e) => Err(cannot(&e)),
         }
     }
 
@@ -350,7 +367,7 @@ impl Builder {
             labels: self.labels.into_iter().map(|l| vec![(l, 1.0)]).collect(),
             initial,
         }
-        .normalized()
+        .normalized_distinct_states()
     }
 }
 

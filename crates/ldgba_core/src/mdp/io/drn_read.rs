@@ -208,12 +208,14 @@ impl Body {
             if let (true, Some(v)) = (after_state, comment.strip_prefix('[')) {
                 let v = v.strip_suffix(']').unwrap_or(v);
                 // Storm separates variables with `\t& ` and leaves a true Boolean blank.
-                let parts: Vec<&str> = v
-                    .split('&')
-                    .map(str::trim)
-                    .filter(|p| !p.is_empty())
-                    .collect();
-                b.name_state(b.len().saturating_sub(1), parts.join(" & "));
+                let mut name = String::with_capacity(v.len());
+                for part in v.split('&').map(str::trim).filter(|p| !p.is_empty()) {
+                    if !name.is_empty() {
+                        name.push_str(" & ");
+                    }
+                    name.push_str(part);
+                }
+                b.name_state(b.len().saturating_sub(1), name);
             }
             return Ok(());
         }
@@ -264,11 +266,10 @@ impl Body {
             ));
         }
         rest = skip_rewards(pos, line, rest)?;
-        for (o, label) in labels(pos, line, rest)? {
+        labels(pos, line, rest, |o, label| {
             b.label(pos, state, label)
-                .map_err(|e| super::build::at_column(e, o))?;
-        }
-        Ok(())
+                .map_err(|e| super::build::at_column(e, o))
+        })
     }
 
     fn action_line(
@@ -372,13 +373,18 @@ fn skip_rewards<'a>(pos: &Pos, line: &str, rest: &'a str) -> Result<&'a str, Mdp
     Ok(after.trim_start())
 }
 
-/// The labels of a state line: bare words or `"quoted names"`, with their offsets.
-fn labels<'a>(pos: &Pos, line: &str, mut rest: &'a str) -> Result<Vec<(usize, &'a str)>, MdpError> {
-    let mut out = Vec::new();
+/// The labels of a state line, bare words or `"quoted names"`, each with its offset passed to
+/// `each` (no list per state: a model has millions of state lines).
+fn labels(
+    pos: &Pos,
+    line: &str,
+    mut rest: &str,
+    mut each: impl FnMut(usize, &str) -> Result<(), MdpError>,
+) -> Result<(), MdpError> {
     loop {
         rest = rest.trim_start();
         if rest.is_empty() {
-            return Ok(out);
+            return Ok(());
         }
         let o = offset_in(line, rest);
         if let Some(q) = rest.strip_prefix('"') {
@@ -388,14 +394,14 @@ fn labels<'a>(pos: &Pos, line: &str, mut rest: &'a str) -> Result<Vec<(usize, &'
             if name.is_empty() {
                 return Err(pos.err(o, "empty label"));
             }
-            out.push((o, name));
+            each(o, name)?;
             rest = after;
         } else {
             let end = rest
                 .find(|c: char| c.is_ascii_whitespace())
                 .unwrap_or(rest.len());
             let (name, after) = rest.split_at_checked(end).unwrap_or((rest, ""));
-            out.push((o, name));
+            each(o, name)?;
             rest = after;
         }
     }
