@@ -2,8 +2,8 @@
 //! own invariants, and the paper's case 1.
 
 use ldgba_core::analysis::{
-    evaluate, feasibility, feasibility_of, guidance, mec_decomposition, policy_value,
-    product_start, ExplicitModel, FeasibilityOptions, ModelKind,
+    evaluate, feasibility, feasibility_of, feasibility_shared, guidance, mec_decomposition,
+    policy_value, product_start, ExplicitModel, FeasibilityOptions, ModelKind,
 };
 use ldgba_core::automaton::sccs;
 use ldgba_core::learn::Policy;
@@ -398,6 +398,17 @@ proptest! {
         prop_assert!(f.lower <= f.upper + 1e-15);
         prop_assert!((0.0..=1.0).contains(&f.lower) && (0.0..=1.0).contains(&f.upper));
         prop_assert!(f.upper - f.lower <= 2e-9 + 1e-15);
+        // A shared MDP, as drawn (duplicate and unordered successors) and normalized: the
+        // normalized one is shared, the other copied and normalized; the same figures.
+        let normal = m.clone().normalized().unwrap();
+        prop_assert!(normal.is_normalized());
+        prop_assert_eq!(m.is_normalized(), m == normal);
+        for shared in [m.clone(), normal] {
+            let opts = FeasibilityOptions::default();
+            let g = feasibility_shared(Arc::new(shared), &a, None, &opts).unwrap();
+            prop_assert_eq!((g.lower, g.upper, g.feasible), (f.lower, f.upper, f.feasible));
+            prop_assert_eq!(&g.scheduler.reach, &f.scheduler.reach);
+        }
         prop_assert_eq!(f.feasible, f.upper > 0.0);
         // The optimal scheduler achieves the optimum, in both products with a frontier.
         for mode in [ProductMode::Relaxed, ProductMode::Standard] {

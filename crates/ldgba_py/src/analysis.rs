@@ -248,13 +248,13 @@ pub fn feasibility(
     max_states: usize,
 ) -> PyResult<PyFeasibility> {
     let opts = feasibility_options(epsilon, max_states)?;
-    let (m, a) = (mdp.core(), automaton.core());
+    let (m, a) = (mdp.shared(), automaton.core());
     let monitor = match hard {
-        Some(h) => Some(crate::product::hard_monitor(py, h, m)?),
+        Some(h) => Some(crate::product::hard_monitor(py, h, &m)?),
         None => None,
     };
     let inner = core_call(py, "feasibility", move || {
-        analysis::feasibility_hard(m, a, monitor.as_ref(), &opts)
+        analysis::feasibility_shared(m, a, monitor.as_ref(), &opts)
     })?;
     Ok(PyFeasibility { inner })
 }

@@ -5,6 +5,7 @@ use numpy::PyReadonlyArray1;
 use pyo3::exceptions::{PyIndexError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyTuple};
+use std::sync::Arc;
 
 use crate::errors::{core_call, MdpError};
 use crate::model_files;
@@ -12,7 +13,8 @@ use crate::model_files;
 /// A probabilistic labeled MDP (docs/formats.md); immutable.
 #[pyclass(frozen, name = "MDP", module = "ldgba_rl")]
 pub struct PyMdp {
-    inner: Mdp,
+    /// Shared, so that `Product.mdp` and the analyses need no copy.
+    inner: Arc<Mdp>,
 }
 
 /// A legend or region table: per name, the (AP, probability) pairs of its label.
@@ -115,12 +117,22 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
 impl PyMdp {
     /// Wrap a core MDP.
     pub fn from_core(inner: Mdp) -> Self {
+        PyMdp::from_shared(Arc::new(inner))
+    }
+
+    /// Wrap a shared core MDP (a product's), without copying it.
+    pub fn from_shared(inner: Arc<Mdp>) -> Self {
         PyMdp { inner }
     }
 
     /// The core MDP, for building products.
     pub fn core(&self) -> &Mdp {
         &self.inner
+    }
+
+    /// The shared core MDP, for the analyses.
+    pub fn shared(&self) -> Arc<Mdp> {
+        self.inner.clone()
     }
 
     /// The state at a Python index, or `IndexError`.
@@ -144,7 +156,7 @@ impl PyMdp {
     fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
         let text = text.to_owned();
         let inner = core_call(py, "MDP.from_json", move || Mdp::from_json(&text))?;
-        Ok(PyMdp { inner })
+        Ok(PyMdp::from_core(inner))
     }
 
     /// Read Storm's DRN format from a path or the text (a `str` with a line break); raises
@@ -160,9 +172,7 @@ impl PyMdp {
     ) -> PyResult<Self> {
         let src = model_files::Source::extract(source, "source")?;
         let opts = model_files::options(labels, declared_labels);
-        Ok(PyMdp {
-            inner: model_files::drn(py, &src, opts)?,
-        })
+        Ok(PyMdp::from_core(model_files::drn(py, &src, opts)?))
     }
 
     /// Build an MDP from a model's arrays (Storm's sparse matrix with row groups, choice
@@ -210,7 +220,7 @@ impl PyMdp {
         let inner = core_call(py, "MDP.from_arrays", move || {
             mdp::read_arrays(&model, &opts)
         })?;
-        Ok(PyMdp { inner })
+        Ok(PyMdp::from_core(inner))
     }
 
     /// Read PRISM's explicit `.tra`, `.lab` and optional `.sta` files (paths or texts).
@@ -229,9 +239,13 @@ impl PyMdp {
             .map(|s| model_files::Source::extract(s, "sta"))
             .transpose()?;
         let opts = model_files::options(labels, None);
-        Ok(PyMdp {
-            inner: model_files::explicit(py, &tra, &lab, sta.as_ref(), opts)?,
-        })
+        Ok(PyMdp::from_core(model_files::explicit(
+            py,
+            &tra,
+            &lab,
+            sta.as_ref(),
+            opts,
+        )?))
     }
 
     /// Build a PRISM-language model with Storm (`pip install 'ldgba-rl[prism]'`); see
@@ -269,7 +283,7 @@ impl PyMdp {
     ) -> PyResult<Self> {
         let (g, start) = grid(py, map, legend, start, refine, true)?;
         let inner = core_call(py, "MDP.unicycle_grid", move || mdp::unicycle(&g, start))?;
-        Ok(PyMdp { inner })
+        Ok(PyMdp::from_core(inner))
     }
 
     /// LCRL's slippery grid: with probability `p` the action is replaced by a uniform one.
@@ -287,7 +301,7 @@ impl PyMdp {
         let inner = core_call(py, "MDP.slippery_grid", move || {
             mdp::slippery_lcrl(&g, (r, c), p)
         })?;
-        Ok(PyMdp { inner })
+        Ok(PyMdp::from_core(inner))
     }
 
     /// csrl's grid: the intended move with probability `p`, else a perpendicular one.
@@ -303,7 +317,7 @@ impl PyMdp {
     ) -> PyResult<Self> {
         let (g, (r, c, _)) = grid(py, map, legend, start, refine, false)?;
         let inner = core_call(py, "MDP.csrl_grid", move || mdp::csrl_grid(&g, (r, c), p))?;
-        Ok(PyMdp { inner })
+        Ok(PyMdp::from_core(inner))
     }
 
     /// A region graph: `regions` is `{name: {ap: prob}}`, `edges` undirected name pairs.
@@ -321,7 +335,7 @@ impl PyMdp {
         let inner = core_call(py, "MDP.region_graph", move || {
             mdp::region_graph(&regions, &edges, &start, success)
         })?;
-        Ok(PyMdp { inner })
+        Ok(PyMdp::from_core(inner))
     }
 
     /// The paper's office (docs/reproduction.md case 4); case 4b closes the doors of `("S5", "S10")`.
@@ -332,7 +346,7 @@ impl PyMdp {
             let doors: Vec<&str> = doors_closed.iter().map(String::as_str).collect();
             mdp::office_case(&doors)
         })?;
-        Ok(PyMdp { inner })
+        Ok(PyMdp::from_core(inner))
     }
 
     /// JSON text in the schema of docs/formats.md (reads back to an equal MDP).

@@ -161,13 +161,13 @@ impl PyPolicy {
     /// Names of the MDP's states (index with a rollout's `s`).
     #[getter]
     fn state_names(&self) -> Vec<String> {
-        self.inner.product.state_names.clone()
+        self.inner.product.mdp.state_names.clone()
     }
 
     /// Names of the MDP's actions (index with a rollout's `action`, except -1 for ε).
     #[getter]
     fn action_names(&self) -> Vec<String> {
-        self.inner.product.action_names.clone()
+        self.inner.product.mdp.action_names.clone()
     }
 
     /// AP names of the real label of a rollout step: MDP state `s`, label index `label`.
@@ -184,7 +184,7 @@ impl PyPolicy {
                     frontier: p.all_sets(),
                     hard: 0,
                 };
-                p.encode(parts).map(|_| p.label_names(s, l).to_vec())
+                p.encode(parts).map(|_| p.label_names(s, l))
             });
         found.ok_or_else(|| {
             PyIndexError::new_err(format!(

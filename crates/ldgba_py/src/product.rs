@@ -242,7 +242,7 @@ impl PyProduct {
     /// The (normalized) MDP the product was built from.
     #[getter]
     fn mdp(&self) -> PyMdp {
-        PyMdp::from_core((*self.inner.mdp).clone())
+        PyMdp::from_shared(self.inner.mdp.clone())
     }
 
     /// The automaton the product was built from.
@@ -314,7 +314,7 @@ impl PyProduct {
     fn label_names(&self, s: u32, label: u32) -> PyResult<Vec<String>> {
         let x = self.encode(s, label, 0, self.inner.all_sets(), 0)?;
         let p = self.inner.decode(x);
-        Ok(self.inner.label_names(p.s, p.label).to_vec())
+        Ok(self.inner.label_names(p.s, p.label))
     }
 
     /// Offset and length of the Q-row of product state `x`.

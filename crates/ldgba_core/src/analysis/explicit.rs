@@ -9,6 +9,7 @@ use crate::automaton::Automaton;
 use crate::mdp::Mdp;
 use crate::product::{Product, ProductMode};
 use std::ops::Range;
+use std::sync::Arc;
 
 use super::error::AnalysisError;
 
@@ -357,7 +358,17 @@ impl LdgbaProduct {
         monitor: Option<&Automaton>,
         max_states: usize,
     ) -> Result<Self, AnalysisError> {
-        let base = Product::plain_ldgba_of(mdp.clone(), aut, monitor)?;
+        LdgbaProduct::with_hard_shared(Arc::new(mdp.clone()), aut, monitor, max_states)
+    }
+
+    /// [`LdgbaProduct::with_hard`] of a shared MDP: a normalized one is not copied.
+    pub fn with_hard_shared(
+        mdp: Arc<Mdp>,
+        aut: &Automaton,
+        monitor: Option<&Automaton>,
+        max_states: usize,
+    ) -> Result<Self, AnalysisError> {
+        let base = Product::plain_ldgba_of(mdp, aut, monitor)?;
         LdgbaProduct::enumerate(base, max_states)
     }
 

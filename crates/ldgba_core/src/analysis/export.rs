@@ -45,7 +45,7 @@ pub fn product_to_prism(p: &Product, m: &ExplicitModel) -> Export {
 
 fn flatten_product(p: &Product, m: &ExplicitModel) -> (Flat, Export) {
     let ap_names = identifiers(&p.mdp.aps, "ap_", &["init", "deadlock", "hard_violation"]);
-    let act_names = identifiers(&p.action_names, "a_", ACTION_RESERVED);
+    let act_names = identifiers(&p.mdp.action_names, "a_", ACTION_RESERVED);
     let n = m.num_states() as u32;
     let pseudo = m.initial.len() != 1;
     let what = match m.kind {

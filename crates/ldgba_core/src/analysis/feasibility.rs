@@ -166,6 +166,20 @@ pub fn feasibility_hard(
     )
 }
 
+/// [`feasibility_hard`] of a shared MDP: a normalized one (every model a reader returns) is
+/// not copied (on a 1.9·10⁶-state model the copy and normalization took 1.3 s).
+pub fn feasibility_shared(
+    mdp: Arc<Mdp>,
+    aut: &Automaton,
+    monitor: Option<&Automaton>,
+    opts: &FeasibilityOptions,
+) -> Result<Feasibility, AnalysisError> {
+    feasibility_on(
+        LdgbaProduct::with_hard_shared(mdp, aut, monitor, opts.max_states)?,
+        opts,
+    )
+}
+
 /// max Pr(φ ∧ hard task) of an engine product's MDP, automaton and hard task: the figures
 /// of [`feasibility_hard`] of them, without copying the MDP again.
 pub fn feasibility_of(

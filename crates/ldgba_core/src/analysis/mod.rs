@@ -28,8 +28,8 @@ pub use explicit::{
 };
 pub use export::{mdp_to_drn, mdp_to_prism, product_to_drn, product_to_prism, Export};
 pub use feasibility::{
-    feasibility, feasibility_hard, feasibility_of, feasibility_with, Feasibility,
-    FeasibilityOptions, Scheduler,
+    feasibility, feasibility_hard, feasibility_of, feasibility_shared, feasibility_with,
+    Feasibility, FeasibilityOptions, Scheduler,
 };
 pub use guidance::{guidance, Binding, Bounds, Guidance, Witness};
 pub use least_violation::{least_violation, LeastViolation, LeastViolationOptions};

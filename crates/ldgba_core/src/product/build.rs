@@ -163,12 +163,6 @@ pub struct Product {
     pub mdp: Arc<Mdp>,
     /// The automaton.
     pub automaton: Automaton,
-    /// Names kept for tables and plots.
-    pub action_names: Vec<String>,
-    /// MDP state names.
-    pub state_names: Vec<String>,
-    /// MDP label sets as AP-name lists, per (state, label index).
-    pub label_aps: Vec<Vec<String>>,
 }
 
 /// Mode, reward and pair cap of the analyses' plain-LDGBA products: one frontier value, so
@@ -218,32 +212,43 @@ impl Product {
         reward: RewardConfig,
         max_pairs: u64,
     ) -> Result<Product, ProductError> {
-        Product::compile(mdp.clone(), aut, hard, (mode, reward, max_pairs), true)
+        Product::compile(mdp.clone(), aut, hard, (mode, reward, max_pairs))
     }
 
-    /// The plain-LDGBA product of an MDP the caller gives away, with the hard task's
-    /// `monitor` (a label it rejects ends the run), for the analyses: the product keeps the
-    /// MDP, normalized, instead of a copy. Learners' products copy it, because on durable the
-    /// learner ran 20 % slower on a product built this way, for the heap layout
-    /// (docs/performance.md, fourth pass).
+    /// The plain-LDGBA product of a shared MDP with the hard task's `monitor` (a label it
+    /// rejects ends the run), for the analyses. A normalized MDP ([`Mdp::is_normalized`]:
+    /// every model a reader or builder returns) is shared, not copied; any other is copied and
+    /// normalized. Learners' products copy it, because on durable the learner ran 20 % slower
+    /// on a product built this way, for the heap layout (docs/performance.md, fourth pass).
     pub(crate) fn plain_ldgba_of(
-        mdp: Mdp,
+        mdp: Arc<Mdp>,
         aut: &Automaton,
         monitor: Option<&Automaton>,
     ) -> Result<Product, ProductError> {
+        let mdp = if mdp.is_normalized() {
+            mdp
+        } else {
+            let copy = Mdp::clone(&mdp).normalized();
+            Arc::new(copy.map_err(|e| ProductError::Mdp(e.to_string()))?)
+        };
         let hard = analysis_hard(monitor);
-        Product::compile(mdp, aut, hard.as_ref(), plain_ldgba_params(), false)
+        Product::assemble(
+            &mdp,
+            || mdp.clone(),
+            aut,
+            hard.as_ref(),
+            plain_ldgba_params(),
+        )
     }
 
-    /// Compile the product of `mdp`; `copy`: keep a copy of its normalized form (the
-    /// learner's products), else the normalized form itself.
+    /// Compile the product of `mdp`, keeping a copy of its normalized form.
     fn compile(
         mdp: Mdp,
         aut: &Automaton,
         hard: Option<&HardSpec>,
-        (mode, reward, max_pairs): (ProductMode, RewardConfig, u64),
-        copy: bool,
+        params: (ProductMode, RewardConfig, u64),
     ) -> Result<Product, ProductError> {
+        let (mode, reward, _) = params;
         reward.validate().map_err(ProductError::Reward)?;
         check_reward_mode(mode, &reward, None)?;
         // Canonical successor and label order, so that a product rebuilt from a saved MDP
@@ -251,19 +256,13 @@ impl Product {
         let normalized = mdp
             .normalized()
             .map_err(|e| ProductError::Mdp(e.to_string()))?;
-        let params = (mode, reward, max_pairs);
-        if copy {
-            Product::assemble(
-                &normalized,
-                || Arc::new(normalized.clone()),
-                aut,
-                hard,
-                params,
-            )
-        } else {
-            let shared = Arc::new(normalized);
-            Product::assemble(&shared, || shared.clone(), aut, hard, params)
-        }
+        Product::assemble(
+            &normalized,
+            || Arc::new(normalized.clone()),
+            aut,
+            hard,
+            params,
+        )
     }
 
     /// [`Product::plain_ldgba_of`] this product's MDP, automaton and hard task's monitor,
@@ -349,10 +348,7 @@ impl Product {
             hard_next,
             hard: None,
             automaton: aut.clone(),
-            action_names: mdp.action_names.clone(),
-            state_names: mdp.state_names.clone(),
             mdp: keep(),
-            label_aps: labels.label_aps,
         };
         if let Some(spec) = hard {
             product.set_hard(spec)?;

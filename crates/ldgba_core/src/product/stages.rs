@@ -73,7 +73,6 @@ pub(super) struct Labels {
     pub lab_letter: Vec<u32>,
     pub lab_cum: Vec<f64>,
     pub sl_state: Vec<u32>,
-    pub label_aps: Vec<Vec<String>>,
 }
 
 impl Labels {
@@ -82,22 +81,18 @@ impl Labels {
             name,
             aps: mdp.aps.clone(),
         })?;
-        let mut letter_id = std::collections::HashMap::new();
+        let mut letter_id = rustc_hash::FxHashMap::default();
         let mut l = Labels {
             letters: Vec::new(),
             lab_start: vec![0],
             lab_letter: Vec::new(),
             lab_cum: Vec::new(),
             sl_state: Vec::new(),
-            label_aps: Vec::new(),
         };
         for (s, dist) in mdp.labels.iter().enumerate() {
-            let dist: Vec<(u64, f64)> = if dist.is_empty() {
-                vec![(0, 1.0)]
-            } else {
-                dist.clone()
-            };
-            for &(label, _) in &dist {
+            // An unlabeled state reads the empty label (`label_names` gives it no names).
+            let dist: &[(u64, f64)] = if dist.is_empty() { &[(0, 1.0)] } else { dist };
+            for &(label, _) in dist {
                 let letter = to_letter(&ap_map, label);
                 let letters = &mut l.letters;
                 let id = *letter_id.entry(letter).or_insert_with(|| {
@@ -106,12 +101,6 @@ impl Labels {
                 });
                 l.lab_letter.push(id);
                 l.sl_state.push(s as u32);
-                l.label_aps.push(
-                    (0..mdp.aps.len())
-                        .filter(|&i| label >> i & 1 == 1)
-                        .map(|i| mdp.aps[i].clone())
-                        .collect(),
-                );
             }
             l.lab_cum.extend(cumulative(dist.iter().map(|d| d.1)));
             l.lab_start.push(l.lab_letter.len() as u32);

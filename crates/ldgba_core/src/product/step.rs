@@ -76,9 +76,19 @@ impl Product {
         self.act_start.len() as u32 - 1
     }
 
-    /// AP names of label `label` of MDP state `s`.
-    pub fn label_names(&self, s: u32, label: u32) -> &[String] {
-        &self.label_aps[(self.lab_start[s as usize] + label) as usize]
+    /// AP names of label `label` of MDP state `s` (read from the MDP, whose label order the
+    /// product's follows: a list per label kept in the product cost 1.9·10⁶ allocations).
+    pub fn label_names(&self, s: u32, label: u32) -> Vec<String> {
+        let bits = self
+            .mdp
+            .labels
+            .get(s as usize)
+            .and_then(|d| d.get(label as usize))
+            .map_or(0, |e| e.0);
+        let aps = self.mdp.aps.iter().enumerate();
+        aps.filter(|&(i, _)| bits >> i & 1 == 1)
+            .map(|(_, a)| a.clone())
+            .collect()
     }
 
     /// Probability of label `label` of MDP state `s` (its weight in the label distribution).
