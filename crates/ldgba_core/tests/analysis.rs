@@ -413,6 +413,12 @@ proptest! {
         // The optimal scheduler achieves the optimum, in both products with a frontier.
         for mode in [ProductMode::Relaxed, ProductMode::Standard] {
             let p = product(&m, &a, mode, RewardConfig::default());
+            // The enumerations read the zero-cost actions from the product's list.
+            for x in 0..p.num_states() {
+                let (_, len) = p.row(x);
+                let free: Vec<u32> = (0..len as u32).filter(|&u| p.action_cost(x, u) == 0).collect();
+                prop_assert_eq!(p.free_actions(x).collect::<Vec<_>>(), free);
+            }
             // From the product, sharing its MDP: the same figures and scheduler.
             let g = feasibility_of(&p, &FeasibilityOptions::default()).unwrap();
             prop_assert_eq!((g.lower, g.upper, g.feasible), (f.lower, f.upper, f.feasible));

@@ -149,7 +149,7 @@ pub fn product_start(p: &Product) -> Vec<(u32, f64)> {
 fn enumerate(
     p: &Product,
     initial: &[(u32, f64)],
-    keep: impl Fn(u32, u32) -> bool,
+    keep: Keep,
     kind: ModelKind,
     max_states: usize,
 ) -> Result<ExplicitModel, AnalysisError> {
@@ -196,10 +196,15 @@ fn enumerate(
         let x = m.ids[head];
         head += 1;
         let (_, len) = p.row(x);
-        for u in 0..len as u32 {
-            if !keep(x, u) {
-                continue;
-            }
+        // The zero-cost actions from the product's own list: testing every row entry's cost
+        // (two integer divisions each) took a tenth of max Pr on a 1.9·10⁶-state model.
+        let (all, free) = match keep {
+            Keep::All => (0..len as u32, None),
+            Keep::Free => (0..0, Some(p.free_actions(x))),
+            Keep::FreeUnlessTerminal if p.is_terminal(x) => (0..0, None),
+            Keep::FreeUnlessTerminal => (0..0, Some(p.free_actions(x))),
+        };
+        for u in all.chain(free.into_iter().flatten()) {
             outs.clear();
             p.for_each_outcome(x, u, |pr, st| outs.push((pr, st)));
             let Some(&(_, first)) = outs.first() else {
@@ -227,6 +232,17 @@ fn enumerate(
     Ok(m)
 }
 
+/// Which choices of a product state [`enumerate`] keeps.
+#[derive(Clone, Copy)]
+enum Keep {
+    /// Every action.
+    All,
+    /// The zero-cost ones ([`Product::free_actions`]: every action of a terminal state).
+    Free,
+    /// The zero-cost ones, none at a terminal state.
+    FreeUnlessTerminal,
+}
+
 /// The reachable part of the engine's product from `initial` (relaxed: every action;
 /// standard: only the allowed ones, so a rejecting sink has no choice).
 pub fn explicit_product(
@@ -234,13 +250,13 @@ pub fn explicit_product(
     initial: &[(u32, f64)],
     max_states: usize,
 ) -> Result<ExplicitModel, AnalysisError> {
-    enumerate(
-        p,
-        initial,
-        |x, u| p.allowed(x, u),
-        ModelKind::Product(p.mode),
-        max_states,
-    )
+    // `allowed`: the standard product forbids the violating moves.
+    let keep = if p.mode == ProductMode::Standard {
+        Keep::Free
+    } else {
+        Keep::All
+    };
+    enumerate(p, initial, keep, ModelKind::Product(p.mode), max_states)
 }
 
 /// The choices of the part of a product reachable from some start states that a predicate
@@ -385,7 +401,7 @@ impl LdgbaProduct {
             &base,
             &initial,
             // A state whose label the hard task rejects has no choice: the run is rejected.
-            |x, u| !base.is_terminal(x) && base.action_cost(x, u) == 0,
+            Keep::FreeUnlessTerminal,
             ModelKind::Ldgba,
             max_states,
         )?;

@@ -132,6 +132,13 @@ impl Mdp {
     /// choice's successors and every state's labels are strictly ordered with no zero entry.
     /// Analyses share such a model instead of copying and normalizing it again.
     pub fn is_normalized(&self) -> bool {
+        self.is_normalized_but_state_names() && self.state_names_distinct()
+    }
+
+    /// [`Mdp::is_normalized`] but for the distinct state names, which no product reads:
+    /// the analyses check those beside building their product (hashing millions of names
+    /// took 0.65 s of 0.85 s on a 1.9·10⁶-state DRN file).
+    pub(crate) fn is_normalized_but_state_names(&self) -> bool {
         let successors = self
             .choices
             .iter()
@@ -139,7 +146,20 @@ impl Mdp {
             .all(|c| merged(c.transitions.iter().map(|t| (u64::from(t.next), t.prob))));
         successors
             && self.labels.iter().all(|d| merged(d.iter().copied()))
-            && self.validate().is_ok()
+            && self.check_shape(true).is_ok()
+            && self.check_entries().is_ok()
+            && self.check_choices_and_labels().is_ok()
+    }
+
+    /// Whether no two states have the same name.
+    pub(crate) fn state_names_distinct(&self) -> bool {
+        let names = &self.state_names;
+        if default_names(names) {
+            return true;
+        }
+        let mut seen = FxHashSet::default();
+        seen.reserve(names.len());
+        names.iter().all(|name| seen.insert(name.as_str()))
     }
 
     /// Map formula AP names to indices into [`Mdp::aps`] (an unknown name is an error that
@@ -194,14 +214,7 @@ impl Mdp {
                 num_states: n,
             });
         }
-        for (kind, names) in [
-            ("AP", &self.aps),
-            ("action", &self.action_names),
-            ("state", &self.state_names),
-        ] {
-            if kind == "state" && (states_distinct || default_names(names)) {
-                continue;
-            }
+        for (kind, names) in [("AP", &self.aps), ("action", &self.action_names)] {
             let mut seen = FxHashSet::default();
             seen.reserve(names.len());
             if let Some(dup) = names.iter().find(|name| !seen.insert(name.as_str())) {
@@ -211,7 +224,18 @@ impl Mdp {
                 });
             }
         }
-        Ok(())
+        if states_distinct || self.state_names_distinct() {
+            return Ok(());
+        }
+        let mut seen = FxHashSet::default();
+        let dup = self
+            .state_names
+            .iter()
+            .find(|name| !seen.insert(name.as_str()));
+        Err(MdpError::DuplicateName {
+            kind: "state",
+            name: dup.cloned().unwrap_or_default(),
+        })
     }
 
     /// Every single probability is finite and in [0, 1].

@@ -225,20 +225,23 @@ impl Product {
         aut: &Automaton,
         monitor: Option<&Automaton>,
     ) -> Result<Product, ProductError> {
-        let mdp = if mdp.is_normalized() {
-            mdp
-        } else {
-            let copy = Mdp::clone(&mdp).normalized();
-            Arc::new(copy.map_err(|e| ProductError::Mdp(e.to_string()))?)
-        };
         let hard = analysis_hard(monitor);
-        Product::assemble(
-            &mdp,
-            || mdp.clone(),
-            aut,
-            hard.as_ref(),
-            plain_ldgba_params(),
-        )
+        let build = |mdp: &Arc<Mdp>| {
+            let keep = || mdp.clone();
+            Product::assemble(mdp, keep, aut, hard.as_ref(), plain_ldgba_params())
+        };
+        if mdp.is_normalized_but_state_names() {
+            // The product reads no state name: their check runs on the other core.
+            let (distinct, product) = rayon::join(|| mdp.state_names_distinct(), || build(&mdp));
+            if distinct {
+                return product;
+            }
+        }
+        // Not normalized (or two states share a name, which `normalized` reports).
+        let copy = Mdp::clone(&mdp).normalized();
+        build(&Arc::new(
+            copy.map_err(|e| ProductError::Mdp(e.to_string()))?,
+        ))
     }
 
     /// Compile the product of `mdp`, keeping a copy of its normalized form.
