@@ -442,22 +442,80 @@ where
     I: Iterator<Item = u32>,
     R: Rng,
 {
-    let (mut best, mut arg, mut ties) = (f64::NEG_INFINITY, 0u32, 0u32);
+    // The first pass keeps the first few tied actions, so that a tie among them (every
+    // update of an optimistically initialised row) needs no second pass over the actions.
+    let mut tied = [0u32; KEPT_TIES];
+    let (mut best, mut arg, mut ties) = (f64::NEG_INFINITY, 0u32, 0usize);
     for u in actions() {
         let v = row[u as usize];
         if v > best {
             (best, arg, ties) = (v, u, 1);
+            tied[0] = u;
         } else if v == best {
+            if let Some(slot) = tied.get_mut(ties) {
+                *slot = u;
+            }
             ties += 1;
         }
     }
     if ties > 1 {
-        // The k-th tie in index order, k uniform: the second pass runs only when rows tie.
-        let k = rng.random_range(0..ties) as usize;
-        arg = actions()
-            .filter(|&u| row[u as usize] == best)
-            .nth(k)
-            .unwrap_or(arg);
+        // The k-th tie in index order, k uniform.
+        let k = rng.random_range(0..ties as u32) as usize;
+        arg = match tied.get(k) {
+            Some(&u) if ties <= KEPT_TIES => u,
+            _ => actions()
+                .filter(|&u| row[u as usize] == best)
+                .nth(k)
+                .unwrap_or(arg),
+        };
     }
     arg
+}
+
+/// Tied actions [`argmax_over`] keeps from its first pass.
+const KEPT_TIES: usize = 8;
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)] // tests: a panic is the failure report
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_pcg::Pcg64Mcg;
+
+    /// The two-pass scan `argmax_over` replaced: the k-th tie in index order, k uniform.
+    fn two_pass(row: &[f64], actions: &[u32], rng: &mut Pcg64Mcg) -> u32 {
+        let best = actions
+            .iter()
+            .map(|&u| row[u as usize])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let tied: Vec<u32> = actions
+            .iter()
+            .copied()
+            .filter(|&u| row[u as usize] == best)
+            .collect();
+        if tied.len() > 1 {
+            tied[rng.random_range(0..tied.len() as u32) as usize]
+        } else {
+            tied.first().copied().unwrap_or(0)
+        }
+    }
+
+    #[test]
+    fn kept_ties_choose_as_the_two_pass_scan() {
+        // Rows of 1 to 20 entries over 3 values (many ties, more than KEPT_TIES too), all
+        // actions or every other one: the same choice and the same random stream.
+        let mut gen = Pcg64Mcg::seed_from_u64(7);
+        for case in 0..2000u64 {
+            let len = gen.random_range(1..21usize);
+            let row: Vec<f64> = (0..len)
+                .map(|_| f64::from(gen.random_range(0..3u8)))
+                .collect();
+            let step = if case % 2 == 0 { 1 } else { 2 };
+            let actions: Vec<u32> = (0..len as u32).step_by(step).collect();
+            let (mut a, mut b) = (Pcg64Mcg::seed_from_u64(case), Pcg64Mcg::seed_from_u64(case));
+            let got = argmax_over(&row, || actions.iter().copied(), &mut a);
+            assert_eq!(got, two_pass(&row, &actions, &mut b), "{row:?} {actions:?}");
+            assert_eq!(a.random::<u64>(), b.random::<u64>());
+        }
+    }
 }
