@@ -158,6 +158,35 @@ fn any_buffer_size_reads_the_same_lines() {
 }
 
 #[test]
+fn unlabeled_choices_are_named_by_their_index_where_first_used() {
+    // State 0: unlabeled, then labeled `c0`; state 1: labeled `c1`, then unlabeled (its
+    // `c1` is taken: `c1#1`), then unlabeled `c2`; state 2: unlabeled `c0` again.
+    let text = "@type: MDP\n@parameters\n\n@nr_states\n3\n@model\nstate 0 init\n\
+                \taction __NOLABEL__\n\t\t1 : 1\n\taction c0\n\t\t1 : 1\n\
+                state 1\n\taction c1\n\t\t2 : 1\n\taction __NOLABEL__\n\t\t2 : 1\n\
+                \taction __NOLABEL__\n\t\t2 : 1\nstate 2\n\taction __NOLABEL__\n\t\t2 : 1\n";
+    let m = Mdp::from_drn(text).unwrap();
+    assert_eq!(m.action_names, ["c0", "c0#1", "c1", "c1#1", "c2"]);
+    let names: Vec<Vec<&str>> = m
+        .choices
+        .iter()
+        .map(|cs| {
+            cs.iter()
+                .map(|c| m.action_names[c.action as usize].as_str())
+                .collect()
+        })
+        .collect();
+    assert_eq!(
+        names,
+        [vec!["c0", "c0#1"], vec!["c1", "c1#1", "c2"], vec!["c0"]]
+    );
+    // A first unlabeled choice at index 1 names `c1` alone: no `c0` that no choice has.
+    let text = "@type: MDP\n@parameters\n\n@nr_states\n1\n@model\nstate 0 init\n\
+                \taction go\n\t\t0 : 1\n\taction __NOLABEL__\n\t\t0 : 1\n";
+    assert_eq!(Mdp::from_drn(text).unwrap().action_names, ["go", "c1"]);
+}
+
+#[test]
 fn errors_name_line_and_column() {
     let bad = STORM_MDP.replace("\t\t1 : 0.5\nstate 1", "\t\t1 : x5\nstate 1");
     let (format, line, column, message) = syntax(Mdp::from_drn(&bad).unwrap_err());

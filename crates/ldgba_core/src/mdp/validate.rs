@@ -270,11 +270,6 @@ pub(crate) fn len_u64(n: usize) -> u64 {
     u64::try_from(n).unwrap_or(u64::MAX)
 }
 
-/// Sort by key, sum the probabilities of equal keys, drop zeros; in place, because big grids
-/// have tens of millions of these small vectors.
-///
-/// A merged sum may exceed 1 by rounding (0.1 + 0.2 + 0.7); it is clamped so that it passes
-/// the per-entry range check, which only ever needs a tolerance on the total.
 /// Whether every name is the default `s<i>` of its index `i` (distinct without hashing: a
 /// name determines its index).
 fn default_names(names: &[String]) -> bool {
@@ -297,6 +292,11 @@ fn merged<K: Ord>(entries: impl Iterator<Item = (K, f64)>) -> bool {
     })
 }
 
+/// Sort by key, sum the probabilities of equal keys, drop zeros; in place, because big grids
+/// have tens of millions of these small vectors.
+///
+/// A merged sum may exceed 1 by rounding (0.1 + 0.2 + 0.7); it is clamped so that it passes
+/// the per-entry range check, which only ever needs a tolerance on the total.
 fn merge<T, K: Ord>(
     entries: &mut Vec<T>,
     key: impl Fn(&T) -> K,

@@ -11,7 +11,7 @@
 
 use super::build::{Builder, Pos, ReadOptions};
 use crate::mdp::error::{MdpError, MAX_STATES};
-use crate::mdp::model::Mdp;
+use crate::mdp::model::{Mdp, Transition};
 
 const FORMAT: &str = "Storm model";
 
@@ -220,9 +220,11 @@ fn add_choices(b: &mut Builder, pos: &Pos, model: &SparseModel, s: usize) -> Res
         let r = span(&model.choice_branches, c);
         let targets = model.targets.get(r.clone()).unwrap_or_default();
         let probs = model.probs.get(r).unwrap_or_default();
-        for (&t, &p) in targets.iter().zip(probs) {
-            b.add_transition(s, k, u32::try_from(t).unwrap_or(u32::MAX), p);
-        }
+        let branches = targets.iter().zip(probs).map(|(&t, &prob)| Transition {
+            next: u32::try_from(t).unwrap_or(u32::MAX),
+            prob,
+        });
+        b.add_transitions(s, k, branches);
     }
     Ok(())
 }

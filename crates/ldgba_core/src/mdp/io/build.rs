@@ -176,6 +176,9 @@ pub(crate) struct Builder {
     action_index: HashMap<String, u32>,
     /// Per action, 1 + the last state that used it (duplicate detection in O(1)).
     last_used: Vec<usize>,
+    /// The action of the unlabeled `k`-th choice of a state, `c<k>`, per `k` seen so far (a
+    /// name formatted and hashed per choice took a third of reading a model from arrays).
+    unlabeled: Vec<u32>,
     /// Per state: its choices, label bits and name (`None`: `s<i>`).
     pub choices: Vec<Vec<Choice>>,
     labels: Vec<u64>,
@@ -194,6 +197,7 @@ impl Builder {
             actions: Vec::new(),
             action_index: HashMap::default(),
             last_used: Vec::new(),
+            unlabeled: Vec::new(),
             choices: Vec::with_capacity(cap),
             labels: Vec::with_capacity(cap),
             names: Vec::with_capacity(cap),
@@ -282,12 +286,12 @@ impl Builder {
         label: Option<&str>,
     ) -> Result<usize, MdpError> {
         let k = self.choices.get(state).map_or(0, Vec::len);
-        let base = match label {
-            Some(l) => std::borrow::Cow::Borrowed(l),
-            None => std::borrow::Cow::Owned(format!("c{k}")),
+        let mut action = match label {
+            Some(l) => self.action_id(l),
+            None => self.unlabeled_id(k),
         };
-        let mut action = self.action_id(&base);
         if self.used_in(action, state) {
+            let base = label.map_or_else(|| format!("c{k}"), str::to_string);
             action = self.action_id(&format!("{base}#{k}"));
             if self.used_in(action, state) {
                 return Err(pos.err(
@@ -319,6 +323,21 @@ impl Builder {
             .is_some_and(|&s| s == state.saturating_add(1))
     }
 
+    /// The action named `c<k>` (numbered where first used, as any other name).
+    fn unlabeled_id(&mut self, k: usize) -> u32 {
+        if let Some(&a) = self.unlabeled.get(k).filter(|&&a| a != u32::MAX) {
+            return a;
+        }
+        let a = self.action_id(&format!("c{k}"));
+        if self.unlabeled.len() <= k {
+            self.unlabeled.resize(k + 1, u32::MAX);
+        }
+        if let Some(slot) = self.unlabeled.get_mut(k) {
+            *slot = a;
+        }
+        a
+    }
+
     fn action_id(&mut self, name: &str) -> u32 {
         if let Some(&a) = self.action_index.get(name) {
             return a;
@@ -328,6 +347,20 @@ impl Builder {
         self.action_index.insert(name.to_string(), a);
         self.last_used.push(0);
         a
+    }
+
+    /// Add the transitions of `branches` to choice `k` of `state` (one allocation when their
+    /// number is known).
+    pub fn add_transitions(
+        &mut self,
+        state: usize,
+        k: usize,
+        branches: impl ExactSizeIterator<Item = Transition>,
+    ) {
+        if let Some(c) = self.choices.get_mut(state).and_then(|l| l.get_mut(k)) {
+            c.transitions.reserve_exact(branches.len());
+            c.transitions.extend(branches);
+        }
     }
 
     /// Add a transition to choice `k` of `state`.
