@@ -160,10 +160,7 @@ pub fn feasibility_hard(
     monitor: Option<&Automaton>,
     opts: &FeasibilityOptions,
 ) -> Result<Feasibility, AnalysisError> {
-    feasibility_on(
-        LdgbaProduct::with_hard(mdp, aut, monitor, opts.max_states)?,
-        opts,
-    )
+    feasibility_shared(Arc::new(mdp.clone()), aut, monitor, opts)
 }
 
 /// [`feasibility_hard`] of a shared MDP: a normalized one (every model a reader returns) is

@@ -13,7 +13,12 @@ impl Mdp {
     /// Duplicate successors or labels and zero-probability entries are accepted here (the sum
     /// is what matters); [`Mdp::normalized`] removes them.
     pub fn validate(&self) -> Result<(), MdpError> {
-        self.check_shape(false)?;
+        self.validate_with(false)
+    }
+
+    /// [`Mdp::validate`], but the state names are not checked when `states_distinct`.
+    fn validate_with(&self, states_distinct: bool) -> Result<(), MdpError> {
+        self.check_shape(states_distinct)?;
         self.check_entries()?;
         self.check_choices_and_labels()
     }
@@ -146,20 +151,12 @@ impl Mdp {
             .all(|c| merged(c.transitions.iter().map(|t| (u64::from(t.next), t.prob))));
         successors
             && self.labels.iter().all(|d| merged(d.iter().copied()))
-            && self.check_shape(true).is_ok()
-            && self.check_entries().is_ok()
-            && self.check_choices_and_labels().is_ok()
+            && self.validate_with(true).is_ok()
     }
 
     /// Whether no two states have the same name.
     pub(crate) fn state_names_distinct(&self) -> bool {
-        let names = &self.state_names;
-        if default_names(names) {
-            return true;
-        }
-        let mut seen = FxHashSet::default();
-        seen.reserve(names.len());
-        names.iter().all(|name| seen.insert(name.as_str()))
+        default_names(&self.state_names) || first_duplicate(&self.state_names).is_none()
     }
 
     /// Map formula AP names to indices into [`Mdp::aps`] (an unknown name is an error that
@@ -214,28 +211,22 @@ impl Mdp {
                 num_states: n,
             });
         }
-        for (kind, names) in [("AP", &self.aps), ("action", &self.action_names)] {
-            let mut seen = FxHashSet::default();
-            seen.reserve(names.len());
-            if let Some(dup) = names.iter().find(|name| !seen.insert(name.as_str())) {
+        // Default `s<i>` names are distinct by construction: no hashing of millions.
+        let states = !(states_distinct || default_names(&self.state_names));
+        let kinds = [
+            ("AP", &self.aps, true),
+            ("action", &self.action_names, true),
+            ("state", &self.state_names, states),
+        ];
+        for (kind, names, _) in kinds.into_iter().filter(|k| k.2) {
+            if let Some(dup) = first_duplicate(names) {
                 return Err(MdpError::DuplicateName {
                     kind,
                     name: dup.clone(),
                 });
             }
         }
-        if states_distinct || self.state_names_distinct() {
-            return Ok(());
-        }
-        let mut seen = FxHashSet::default();
-        let dup = self
-            .state_names
-            .iter()
-            .find(|name| !seen.insert(name.as_str()));
-        Err(MdpError::DuplicateName {
-            kind: "state",
-            name: dup.cloned().unwrap_or_default(),
-        })
+        Ok(())
     }
 
     /// Every single probability is finite and in [0, 1].
@@ -268,6 +259,13 @@ impl Mdp {
 /// A length as `u64` (saturating, for error messages).
 pub(crate) fn len_u64(n: usize) -> u64 {
     u64::try_from(n).unwrap_or(u64::MAX)
+}
+
+/// The first name that an earlier one equals.
+fn first_duplicate(names: &[String]) -> Option<&String> {
+    let mut seen = FxHashSet::default();
+    seen.reserve(names.len());
+    names.iter().find(|name| !seen.insert(name.as_str()))
 }
 
 /// Whether every name is the default `s<i>` of its index `i` (distinct without hashing: a
