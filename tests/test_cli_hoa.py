@@ -90,3 +90,40 @@ def test_formula_index_needs_a_hoa_formula(tmp_path: Path) -> None:
             + json.dumps(MDP) + "'''\n[train]\nepisodes = 1\nhorizon = 1\n")
     with pytest.raises(L.ScenarioError, match="formula_index applies to a .hoa file"):
         Scenario.from_text(text)
+
+
+# An MDP whose label is called "epsilon": seen at the first step with probability 1/2, then
+# never (state 1) or at every step (state 2). F epsilon and GF epsilon: 1/2.
+EPS_MDP = {"aps": ["epsilon"], "num_states": 3, "initial_state": 0,
+           "transitions": [[0, "go", 1, 0.5], [0, "go", 2, 0.5], [1, "go", 1, 1.0],
+                           [2, "go", 2, 1.0]],
+           "labels": [[2, ["epsilon"], 1.0]]}
+HEAD = 'HOA: v1\nStart: 0\nAP: 1 "epsilon"\n{extra}acc-name: Buchi\nAcceptance: 1 Inf(0)\n--BODY--\n'
+GF_EPS = "State: 0\n[0] 0 {0}\n[!0] 0\n--END--\n"  # Spot's GF epsilon: a self-loop marker edge
+F_EPS = "State: 0\n[!0] 0\n[0] 1\nState: 1\n[t] 1 {0}\n--END--\n"  # also Mungojerrie's jump shape
+
+
+def test_an_ap_named_epsilon_is_never_read_silently_as_jumps(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "m.json").write_text(json.dumps(EPS_MDP), encoding="utf-8")
+    model = str(tmp_path / "m.json")
+
+    def hoa(name: str, body: str, extra: str = "") -> str:
+        (tmp_path / name).write_text(HEAD.format(extra=extra) + body, encoding="utf-8")
+        return str(tmp_path / name)
+
+    # Used as no marker is, it is the model's label, as the LTL formula reads it.
+    assert _check([model, hoa("gf.hoa", GF_EPS)], capsys) == pytest.approx(0.5)
+    assert _check([model, "GF epsilon"], capsys) == pytest.approx(0.5)
+    # Shaped like a marker's jump while the model has the label: refused, with the remedy.
+    with pytest.raises(SystemExit) as info:
+        main(["check", model, hoa("f.hoa", F_EPS)])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "f.hoa" in err and "ldgba-epsilon: none" in err and "Traceback" not in err
+    # The header item says which reading is meant.
+    assert _check([model, hoa("f_none.hoa", F_EPS, "ldgba-epsilon: none\n")],
+                  capsys) == pytest.approx(0.5)
+    jumps = hoa("f_eps.hoa", F_EPS, 'ldgba-epsilon: "epsilon"\n')
+    assert main(["check", model, jumps]) == 0  # the jump reading: every word accepted
+    assert json.loads(capsys.readouterr().out)["max_p_phi"] == pytest.approx(1.0)

@@ -13,7 +13,7 @@ from typing import Any, TextIO
 from ldgba_rl import exact, model_cli, policy_file, scenarios
 from ldgba_rl._ldgba import MDP, Automaton, UnknownApError
 from ldgba_rl.scenario import Scenario
-from ldgba_rl.task import is_hoa_path, load_task
+from ldgba_rl.task import EPSILON_AP, epsilon_by_name, is_hoa_path, load_task, refuse_epsilon_label
 
 __all__ = ["Phase", "add_check", "add_evaluate", "non_negative_int"]
 
@@ -88,6 +88,8 @@ def _model(name: str, args: argparse.Namespace) -> tuple[MDP, Scenario | None, A
         raise AnalysisCliError(f"cannot read MDP file {str(path)!r}: no such file{hint}")
     aut = _task(args, None)
     needed = list(aut.aps)
+    if epsilon_by_name(args.formula, aut):
+        needed.append(EPSILON_AP)  # to refuse a model with that label (refuse_epsilon_label)
     if args.hard is not None:
         needed += Automaton.from_ltl(args.hard).aps
     return model_cli.load(path, args, build_only=needed), None, aut
@@ -114,6 +116,8 @@ def _run_check(args: argparse.Namespace, out: TextIO) -> int:
     mdp, scenario, aut = _model(args.model, args)
     hard = args.hard if args.hard is not None else (scenario.hard if scenario else None)
     _check_aps(aut, mdp, args.model)
+    if args.formula is not None:
+        refuse_epsilon_label(args.formula, aut, mdp.aps, args.model)
     print(json.dumps(exact.check(mdp, aut, hard)), file=out)
     return 0
 

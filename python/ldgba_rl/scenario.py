@@ -27,7 +27,7 @@ from ldgba_rl._ldgba import (
     check_params,
     param_specs,
 )
-from ldgba_rl.task import is_hoa_path, load_task
+from ldgba_rl.task import is_hoa_path, load_task, refuse_epsilon_label
 from ldgba_rl.training import TrainResult, train
 
 if sys.version_info >= (3, 11):
@@ -307,6 +307,8 @@ class Scenario:
         params = self.product_params(reward, beta)
         model = mdp or self.mdp()
         task = self.automaton()
+        with _located(f"{self.source}: formula"):
+            refuse_epsilon_label(self.formula, task, model.aps, "the model")
         if self.hard is None:
             with _located(self.source):
                 return RelaxedProduct(model, task, **params)

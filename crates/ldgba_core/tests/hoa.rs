@@ -487,13 +487,57 @@ State: 2
     let mut names: Vec<String> = (0..64).map(|i| format!("\"p{i}\"")).collect();
     names.insert(3, "\"epsilon\"".into());
     let text = format!(
-        "HOA: v1 AP: 65 {} Acceptance: 0 t --BODY-- State: 0 [64 & !3] 0 [3] 0 --END--",
+        "HOA: v1 AP: 65 {} Acceptance: 0 t --BODY-- State: 0 [64 & !3] 0 [3] 1 \
+         State: 1 [64] 1 --END--",
         names.join(" ")
     );
     let a = from_hoa(&text).unwrap();
     assert_eq!(a.aps.len(), 64);
     assert_eq!(a.states[0].edges[0].guard, cube(1 << 63, 1 << 63));
-    assert_eq!(a.states[0].epsilon, vec![0]);
+    assert_eq!(a.states[0].epsilon, vec![1]);
+    // Used as an ordinary AP, it is the 65th: too many.
+    let ordinary = text.replace("[3] 1", "[3 & 64] 1");
+    let err = from_hoa(&ordinary).unwrap_err().to_string();
+    assert!(err.contains("more than 64 APs"), "{err}");
+}
+
+/// A one-state `GF a` automaton over the AP named `name` (Spot's shape).
+fn gf(name: &str, header: &str) -> String {
+    format!(
+        "HOA: v1\nStates: 1\nStart: 0\nAP: 1 \"{name}\"\n{header}acc-name: Buchi\n\
+         Acceptance: 1 Inf(0)\n--BODY--\nState: 0\n[0] 0 {{0}}\n[!0] 0\n--END--\n"
+    )
+}
+
+#[test]
+fn an_ap_named_epsilon_is_ordinary_where_the_file_does_not_use_it_as_the_marker() {
+    // `GF epsilon` as Spot writes it: `[epsilon]` is a self-loop, which no marker's jump is.
+    let a = from_hoa(&gf("epsilon", "")).unwrap();
+    let b = from_hoa(&gf("a", "")).unwrap();
+    assert_eq!(a.aps, vec!["epsilon"]);
+    assert_eq!(a.states, b.states);
+    assert!(accepts_lasso(&a, &[], &[1]));
+    assert!(!accepts_lasso(&a, &[1], &[0]));
+    let cases = [
+        // A cube that needs it with another literal.
+        "State: 0\n[0 & 1] 1\n[!0] 0\nState: 1\n[t] 1 {0}\n",
+        // Every edge a jump: no run would read a letter.
+        "State: 0\n[0] 1\nState: 1\n[0] 0 {0}\n",
+        // Implicit labels name every AP in every letter.
+        "State: 0\n1\n0\n1\n0\nState: 1\n1 {0}\n1\n1\n1\n",
+    ];
+    for body in cases {
+        let text = format!(
+            "HOA: v1\nStates: 2\nStart: 0\nAP: 2 \"epsilon\" \"b\"\nAcceptance: 1 Inf(0)\n\
+             --BODY--\n{body}--END--\n"
+        );
+        let a = from_hoa(&text).unwrap();
+        assert_eq!(a.aps, vec!["epsilon", "b"], "{body}");
+        assert!(a.states.iter().all(|s| s.epsilon.is_empty()), "{body}");
+    }
+    // The header item decides whatever the use.
+    let named = from_hoa(&gf("epsilon", "ldgba-epsilon: none\n")).unwrap();
+    assert_eq!(named.states, b.states);
 }
 
 #[test]

@@ -31,7 +31,7 @@ from ldgba_rl._ldgba import (
 from ldgba_rl.benchmark.folder import Pair
 from ldgba_rl.scenario import Scenario
 from ldgba_rl.training import DEFAULTS
-from ldgba_rl.task import is_hoa_path, load_task
+from ldgba_rl.task import is_hoa_path, load_task, refuse_epsilon_label
 
 log = logging.getLogger(__name__)
 
@@ -123,7 +123,9 @@ def _load(pair: Pair) -> tuple[MDP, Automaton, str | None]:
     assert pair.model_file is not None
     mdp = models.load_model(pair.model_file, pair.model_format, pair.constants,
                             list(pair.labels) if pair.labels else None)
-    return mdp, load_task(pair.formula), None
+    aut = load_task(pair.formula)
+    refuse_epsilon_label(pair.formula, aut, mdp.aps, str(pair.model_file))
+    return mdp, aut, None
 
 
 def _figures(ev: Any) -> dict[str, Any]:

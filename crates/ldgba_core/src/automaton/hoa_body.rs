@@ -10,7 +10,7 @@
 use std::collections::HashMap;
 
 use super::hoa_eps::{self, MarkedEpsilon};
-use super::hoa_label::{self as label, Lowered};
+use super::hoa_label::{self as label, Dnf, EpsilonUse, Lowered};
 use super::hoa_lex::{Pos, Tok, Token};
 use super::hoa_read::{found, HoaError, Parser};
 use super::model::{AccCond, Automaton, Edge, State};
@@ -19,11 +19,18 @@ use super::model::{AccCond, Automaton, Edge, State};
 /// bounds memory when `States:` is absurd.
 const MAX_UNDEFINED_STATES: usize = 1 << 16;
 
+/// An edge as read, kept until the ε AP is settled ([`settle_epsilon`]).
+struct RawEdge {
+    source: u32,
+    target: u32,
+    marks: u64,
+    label: Dnf,
+}
+
 /// What the body needs from the header.
 struct BodyCtx {
     /// APs in the file, `epsilon` included.
     file_aps: u32,
-    eps: Option<u32>,
     /// Sets declared by `Acceptance:` (marks in the file are below this).
     file_sets: u32,
     /// Complemented sets `(i, c)`: `c` marks every letter edge outside `i`.
@@ -64,27 +71,34 @@ impl Parser<'_> {
         let file_aps = self.h.aps.clone().unwrap_or_default();
         let (num_sets, acceptance) = self.h.acceptance.take().unwrap_or((0, AccCond::True));
         let eps = self.epsilon_ap()?;
+        let named = self.h.epsilon.is_some();
         let complements = std::mem::take(&mut self.h.complements);
         let ctx = BodyCtx {
             file_aps: file_aps.len() as u32,
-            eps,
             file_sets: num_sets.saturating_sub(complements.len() as u32),
             complements,
             declared: self.h.states,
         };
         let mut defs: HashMap<u32, State> = HashMap::new();
         let mut max_id: Option<u32> = self.h.starts.iter().map(|p| p.0).max();
-        let mut marked: Vec<MarkedEpsilon> = Vec::new();
+        let mut raw: Vec<RawEdge> = Vec::new();
         let end = loop {
             let t = self.bump()?;
             match t.tok {
                 Tok::End => break t.pos,
                 Tok::HeaderName(ref n) if n == "State" => {
-                    self.state(&ctx, &mut defs, &mut max_id, &mut marked)?
+                    self.state(&ctx, &mut defs, &mut max_id, &mut raw)?
                 }
                 _ => return Err(found(&t, "'State:' or '--END--'")),
             }
         };
+        let eps = if named { eps } else { settle_epsilon(eps, &raw) };
+        if eps.is_none() && file_aps.len() > super::hoa_read::MAX_APS {
+            let pos = self.h.ap_pos.unwrap_or(end);
+            let msg = format!("more than {} APs are not supported", super::hoa_read::MAX_APS);
+            return Err(pos.error(msg));
+        }
+        let marked = lower_edges(&ctx, eps, raw, &mut defs);
         let n = match ctx.declared {
             Some(n) => n as usize,
             None => max_id.map_or(0, |m| m as usize + 1),
@@ -101,7 +115,7 @@ impl Parser<'_> {
             aps: file_aps
                 .into_iter()
                 .enumerate()
-                .filter(|&(i, _)| Some(i as u32) != ctx.eps)
+                .filter(|&(i, _)| Some(i as u32) != eps)
                 .map(|(_, a)| a)
                 .collect(),
             states,
@@ -128,14 +142,14 @@ impl Parser<'_> {
         Ok(())
     }
 
-    /// One `State:` block, the `State:` token already read; ε-edges with marks go to
-    /// `marked` (resolved by [`hoa_eps::resolve`] once every state is read).
+    /// One `State:` block, the `State:` token already read; its edges go to `raw`, lowered
+    /// by [`lower_edges`] once every state is read and the ε AP settled.
     fn state(
         &mut self,
         ctx: &BodyCtx,
         defs: &mut HashMap<u32, State>,
         max_id: &mut Option<u32>,
-        marked: &mut Vec<MarkedEpsilon>,
+        raw: &mut Vec<RawEdge>,
     ) -> Result<(), HoaError> {
         let state_label = if *self.peek()? == Tok::LBracket {
             self.bump()?;
@@ -213,21 +227,12 @@ impl Parser<'_> {
             } else {
                 0
             };
-            let marks = marks | state_marks;
-            match label::lower(&dnf, ctx.eps) {
-                Lowered::Epsilon if marks != 0 => marked.push((id, target, marks)),
-                Lowered::Epsilon => {
-                    if !st.epsilon.contains(&target) {
-                        st.epsilon.push(target);
-                    }
-                }
-                Lowered::Letters(guard) if guard.is_false() => {}
-                Lowered::Letters(guard) => st.edges.push(Edge {
-                    target,
-                    guard,
-                    marks: ctx.with_complements(marks),
-                }),
-            }
+            raw.push(RawEdge {
+                source: id,
+                target,
+                marks: marks | state_marks,
+                label: dnf,
+            });
         }
         if implicit > 0 && implicit != letters {
             let msg =
@@ -237,4 +242,54 @@ impl Parser<'_> {
         defs.insert(id, st);
         Ok(())
     }
+}
+
+/// The ε AP of a file without `ldgba-epsilon:`: the AP named `epsilon` marks ε-edges
+/// (Mungojerrie's convention) only where the file uses it as such: some edges are `[epsilon]`
+/// alone and lead to another state, some are letters, and no cube needs it together with
+/// another literal. Otherwise it is an ordinary AP (docs/formats.md, "ε-jumps").
+fn settle_epsilon(eps: Option<u32>, raw: &[RawEdge]) -> Option<u32> {
+    let e = eps?;
+    let (mut jumps, mut letters) = (false, false);
+    for r in raw {
+        match label::epsilon_use(&r.label, e) {
+            EpsilonUse::Other => return None,
+            // A jump to itself reads nothing and does nothing: not a marker's edge.
+            EpsilonUse::Jump if r.source == r.target => return None,
+            EpsilonUse::Jump => jumps = true,
+            EpsilonUse::Letters => letters = true,
+        }
+    }
+    (jumps && letters).then_some(e)
+}
+
+/// Lower the edges read into their states (ε-jumps through `eps`); the ε-edges with marks
+/// are returned for [`hoa_eps::resolve`].
+fn lower_edges(
+    ctx: &BodyCtx,
+    eps: Option<u32>,
+    raw: Vec<RawEdge>,
+    defs: &mut HashMap<u32, State>,
+) -> Vec<MarkedEpsilon> {
+    let mut marked = Vec::new();
+    for r in raw {
+        let Some(st) = defs.get_mut(&r.source) else {
+            continue;
+        };
+        match label::lower(&r.label, eps) {
+            Lowered::Epsilon if r.marks != 0 => marked.push((r.source, r.target, r.marks)),
+            Lowered::Epsilon => {
+                if !st.epsilon.contains(&r.target) {
+                    st.epsilon.push(r.target);
+                }
+            }
+            Lowered::Letters(guard) if guard.is_false() => {}
+            Lowered::Letters(guard) => st.edges.push(Edge {
+                target: r.target,
+                guard,
+                marks: ctx.with_complements(r.marks),
+            }),
+        }
+    }
+    marked
 }

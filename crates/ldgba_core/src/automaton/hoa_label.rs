@@ -155,6 +155,30 @@ pub(crate) enum Lowered {
     Letters(Guard),
 }
 
+/// How a label uses the AP at index `eps`, read as Mungojerrie's ε marker.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum EpsilonUse {
+    /// A letter edge: some cube does not need `eps` (it may say `!eps`).
+    Letters,
+    /// An ε-edge: every cube is `eps` alone, un-negated (`[eps]`).
+    Jump,
+    /// Not the marker's use: a cube needs `eps` together with another literal.
+    Other,
+}
+
+/// How `dnf` uses AP `eps` (see [`EpsilonUse`]).
+pub(crate) fn epsilon_use(dnf: &[PCube], eps: u32) -> EpsilonUse {
+    let bit = 1u128 << (eps & 127);
+    let needs = |c: &PCube| c.care & c.value & bit != 0;
+    if dnf.iter().any(|c| needs(c) && c.care != bit) {
+        EpsilonUse::Other
+    } else if !dnf.is_empty() && dnf.iter().all(needs) {
+        EpsilonUse::Jump
+    } else {
+        EpsilonUse::Letters
+    }
+}
+
 /// Drop bit `e` and shift the higher bits down; callers guarantee at most 64 bits remain.
 fn squeeze(x: u128, e: Option<u32>) -> u64 {
     match e {

@@ -34,7 +34,7 @@ const MAX_NESTING: usize = 100;
 /// Most `Fin`/`Inf` atoms: `AccCond` is a recursive tree that is dropped recursively.
 const MAX_ACC_ATOMS: usize = 4096;
 /// Letters are `u64` bitmasks, acceptance marks too.
-const MAX_APS: usize = 64;
+pub(super) const MAX_APS: usize = 64;
 const MAX_SETS: u32 = 64;
 
 /// Header items seen so far.
