@@ -274,3 +274,48 @@ def test_jani_equals_storm(cli: Any, tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     assert abs(json.loads(proc.stdout)["max_p_phi"] - expected) < TOLERANCE
     assert L.MDP.from_jani(jani, {"N": 4}).num_states == models.from_prism(prism, "N=4").num_states
+
+
+def _jani_with_a_real(path: Path) -> None:
+    """A JANI MDP with a transient real variable (a reward, as in Storm's
+    `tiny_rewards.jani`; it has no fixed-width field in Storm's UMB export of the
+    valuations): from s = 0, `go` reaches s = 1 (goal) with probability 0.3 and stays
+    otherwise, `stop` moves to the trap s = 2."""
+    def edge(action: str, s: int, dests: list[tuple[float, int]]) -> dict[str, Any]:
+        # Silent edges: a named action not in a sync vector of `system` never fires.
+        return {"location": "l", "comment": action,
+                "guard": {"exp": {"op": "=", "left": "s", "right": s}},
+                "destinations": [{"location": "l", "probability": {"exp": p},
+                                  "assignments": [{"ref": "s", "value": t},
+                                                  {"ref": "x", "value": 0.5}]}
+                                 for p, t in dests]}
+    model = {
+        "jani-version": 1, "name": "real", "type": "mdp", "features": [],
+        "variables": [
+            {"name": "s", "type": {"kind": "bounded", "base": "int", "lower-bound": 0,
+                                   "upper-bound": 2}, "initial-value": 0},
+            {"name": "x", "type": "real", "transient": True, "initial-value": 0.0}],
+        "properties": [],
+        "automata": [{"name": "a", "locations": [{"name": "l"}], "initial-locations": ["l"],
+                      "edges": [edge("go", 0, [(0.3, 1), (0.7, 0)]), edge("stop", 0, [(1, 2)]),
+                                edge("go", 1, [(1, 1)]), edge("go", 2, [(1, 2)])]}],
+        "system": {"elements": [{"automaton": "a"}], "syncs": []},
+        "constants": [],
+    }
+    # Labels come from the JANI model's transient boolean variables; add `goal` as one.
+    model["variables"].append({"name": "goal", "type": "bool", "transient": True,
+                               "initial-value": False})
+    model["automata"][0]["locations"] = [{"name": "l", "transient-values": [
+        {"ref": "goal", "value": {"op": "=", "left": "s", "right": 1}}]}]
+    path.write_text(json.dumps(model), encoding="utf-8")
+
+
+def test_jani_with_a_real_variable_goes_through_drn(cli: Any, tmp_path: Path) -> None:
+    _stormpy()
+    jani = tmp_path / "real.jani"
+    _jani_with_a_real(jani)
+    proc = cli("check", str(jani), "F goal")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["max_p_phi"] == pytest.approx(1.0, abs=1e-6)
+    mdp = models.load_model(jani)
+    assert mdp.num_states == 3

@@ -322,10 +322,7 @@ def _umb_arrays(storm: Any, built: Any, declared: list[str], file: str) -> _Arra
     """The arguments of ``MDP.from_arrays`` from Storm's binary UMB export of ``built`` (bulk
     arrays, no loop per state or transition in Python), or ``None`` where the export holds
     something this reader does not decode (then the caller goes through DRN)."""
-    import json
     import tarfile
-
-    import numpy as np
 
     st = storm.developer.storage
     options = st.UmbExportOptions()
@@ -336,6 +333,19 @@ def _umb_arrays(storm: Any, built: Any, declared: list[str], file: str) -> _Arra
             st.to_archive(st.sparse_model_to_umb(built, options), file, options)
     except Exception:
         return None
+    try:
+        return _read_umb(file, declared)
+    except (KeyError, TypeError, ValueError, tarfile.TarError):
+        return None  # a layout this reader does not know: the DRN route
+
+
+def _read_umb(file: str, declared: list[str]) -> _Arrays | None:
+    """:func:`_umb_arrays` of an exported archive."""
+    import json
+    import tarfile
+
+    import numpy as np
+
     with tarfile.open(file) as tar:
         members = {m.name: m for m in tar.getmembers() if m.isfile()}
 
@@ -422,8 +432,12 @@ def _umb_valuations(array: Any, index: dict[str, Any], n: int) -> list[Any] | No
         if "padding" in v:
             width += int(v["padding"])
             continue
-        kind, size = v["type"]["type"], int(v["type"]["size"])
-        if kind not in ("bool", "uint", "int") or size > 62:
+        # Reals, arrays and other types have no fixed-width integer field: the DRN route.
+        typ = v.get("type")
+        kind = typ.get("type") if isinstance(typ, dict) else None
+        size = typ.get("size") if isinstance(typ, dict) else None
+        if kind not in ("bool", "uint", "int") or not isinstance(size, int) or size > 62 \
+                or "name" not in v:
             return None
         fields.append((str(v["name"]), kind, size, width, int(v.get("offset", 0))))
         width += size
