@@ -1,7 +1,7 @@
 //! HOA reading and writing: round trips, files as Spot and Owl write them, error positions,
 //! and robustness of the reader on arbitrary input.
 
-use ldgba_core::automaton::{accepts_lasso, from_hoa, to_hoa, EpsilonMode};
+use ldgba_core::automaton::{accepts_lasso, from_hoa, from_hoa_index, hoa_count, to_hoa, EpsilonMode};
 use ldgba_core::{AccCond, Automaton, Cube, Edge, Guard, State};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -830,4 +830,24 @@ fn labels_without_an_ap_header_are_out_of_range() {
     let ok = "HOA: v1\nAcceptance: 1 Inf(0)\n--BODY--\nState: 0\n[t] 0 {0}\n--END--\n";
     let a = from_hoa(ok).unwrap();
     assert!(from_hoa(&to_hoa(&a, EpsilonMode::Keep)).is_ok());
+}
+
+#[test]
+fn an_aborted_automaton_is_skipped_and_the_stream_goes_on() {
+    let one = "HOA: v1\nStates: 1\nStart: 0\nAP: 1 \"a\"\nAcceptance: 1 Inf(0)\n--BODY--\n\
+               State: 0\n[0] 0 {0}\n[!0] 0\n--END--\n";
+    let two = one.replace("[0] 0 {0}\n[!0] 0", "[0] 0\n[!0] 0 {0}");
+    let aborted = "HOA: v1\nStates: 2\nStart: 0\nAP: 1 \"b\"\nAcceptance: 0 t\n--BODY--\nState: 0\n[0] --ABORT--\n";
+    let text = format!("{aborted}{one}");
+    assert_eq!(hoa_count(&text), 1);
+    assert_eq!(from_hoa(&text).unwrap(), from_hoa(one).unwrap());
+    assert_eq!(from_hoa_index(&text, 0).unwrap(), from_hoa(one).unwrap());
+    // Between two automata it does not hide the second.
+    let text = format!("{one}{aborted}{two}");
+    assert_eq!(hoa_count(&text), 2);
+    assert!(from_hoa(&text).unwrap_err().to_string().contains("holds 2 automata"));
+    assert_eq!(from_hoa_index(&text, 1).unwrap(), from_hoa(&two).unwrap());
+    // Alone, it is the error it was.
+    let err = from_hoa(aborted).unwrap_err().to_string();
+    assert!(err.contains("aborted by its producer"), "{err}");
 }

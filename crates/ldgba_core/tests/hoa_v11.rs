@@ -140,15 +140,19 @@ fn an_ap_named_epsilon_round_trips() {
 fn the_epsilon_header_decides() {
     let body = "--BODY--\nState: 0\n[0] 0 {0}\n[!0] 0\n--END--\n";
     let head = "HOA: v1\nStates: 1\nStart: 0\nAP: 1 \"epsilon\"\nAcceptance: 1 Inf(0)\n";
-    // Without the item the AP named epsilon is the marker (Mungojerrie's convention) ...
-    // (taking the marked ε-loop before each letter sees set 0 infinitely often) ...
-    let a = from_hoa(&format!("{head}{body}")).unwrap();
+    // The item names the marker (taking the marked ε-loop before each letter sees set 0
+    // infinitely often) ...
+    let a = from_hoa(&format!("{head}ldgba-epsilon: \"epsilon\"\n{body}")).unwrap();
     assert!(a.aps.is_empty() && a.states[0].epsilon.is_empty());
     assert!(accepts_lasso(&a, &[], &[0]));
-    // ... `none` makes it an ordinary AP ...
-    let a = from_hoa(&format!("{head}ldgba-epsilon: none\n{body}")).unwrap();
-    assert_eq!(a.aps, vec!["epsilon"]);
-    assert!(accepts_lasso(&a, &[], &[1]));
+    // ... `none` makes it an ordinary AP, and so does a file without the item that uses it
+    // as no marker does (a self-loop `[epsilon]`: Spot's `GF epsilon`) ...
+    for item in ["ldgba-epsilon: none\n", ""] {
+        let a = from_hoa(&format!("{head}{item}{body}")).unwrap();
+        assert_eq!(a.aps, vec!["epsilon"]);
+        assert!(accepts_lasso(&a, &[], &[1]));
+        assert!(!accepts_lasso(&a, &[], &[0]));
+    }
     // ... and a name picks any AP as the marker.
     let text = "HOA: v1\nStates: 2\nStart: 0\nAP: 2 \"a\" \"jump\"\nldgba-epsilon: \"jump\"\n\
                 Acceptance: 1 Inf(0)\n--BODY--\nState: 0\n[!1] 0\n[1] 1\nState: 1\n[0&!1] 1 {0}\n--END--\n";
@@ -229,11 +233,20 @@ fn a_marked_epsilon_edge_inside_an_scc_is_folded() {
     assert!(accepts_lasso(&a, &[], &[1]));
     assert!(!accepts_lasso(&a, &[1], &[0, 1]));
     // An ε-cycle reads no letter: not a run, whatever its marks.
-    let text = "HOA: v1\nAP: 1 \"epsilon\"\nAcceptance: 1 Inf(0)\n--BODY--\nState: 0 {0}\n\
-                [0] 0\n--END--\n";
+    let text = "HOA: v1\nAP: 1 \"epsilon\"\nldgba-epsilon: \"epsilon\"\nAcceptance: 1 Inf(0)\n\
+                --BODY--\nState: 0 {0}\n[0] 0\n--END--\n";
     let a = from_hoa(text).unwrap();
     assert!(a
         .states
         .iter()
         .all(|s| s.edges.is_empty() && s.epsilon.is_empty()));
+}
+
+#[test]
+fn alias_names_may_hold_dots() {
+    let dotted = "HOA: v1.1\nStates: 1\nStart: 0\nAcceptance: 1 Inf(0)\nAP: 2 \"a\" \"b\"\n\
+                  Alias: @a.b 0 & !1\nAlias: @c.d.e @a.b | 1\n--BODY--\nState: 0\n\
+                  [@c.d.e] 0 {0}\n[!@c.d.e] 0\n--END--\n";
+    let plain = dotted.replace("@a.b", "@ab").replace("@c.d.e", "@cde");
+    assert_eq!(from_hoa(dotted).unwrap(), from_hoa(&plain).unwrap());
 }

@@ -97,6 +97,8 @@ pub(crate) struct Lexer<'a> {
     pos: Pos,
     /// Set once `--END--` is returned: the rest belongs to another automaton.
     done: bool,
+    /// Set when `--ABORT--` was read: the automaton so far is void and another may follow.
+    aborted: bool,
 }
 
 fn is_ident_start(b: u8) -> bool {
@@ -107,8 +109,8 @@ fn is_ident_rest(b: u8) -> bool {
     b.is_ascii_alphanumeric() || b == b'_' || b == b'-'
 }
 
-/// Identifiers and header names may also hold dots: HOA v1.1 writes the version `v1.1` and
-/// tool-specific items such as `spot.highlight.states:`.
+/// Identifiers, header names and alias names may also hold dots: HOA v1.1 writes the version
+/// `v1.1`, tool-specific items such as `spot.highlight.states:`, and aliases such as `@a.b`.
 fn is_name_rest(b: u8) -> bool {
     is_ident_rest(b) || b == b'.'
 }
@@ -125,6 +127,7 @@ impl<'a> Lexer<'a> {
             i: offset,
             pos,
             done: false,
+            aborted: false,
         }
     }
 
@@ -137,6 +140,12 @@ impl<'a> Lexer<'a> {
     /// Go on after an `--END--`: the next automaton of a stream.
     pub(crate) fn resume(&mut self) {
         self.done = false;
+    }
+
+    /// Whether the last error was `--ABORT--` (then cleared): the HOA format lets a producer
+    /// void the automaton it was writing and go on with the next.
+    pub(crate) fn take_aborted(&mut self) -> bool {
+        std::mem::take(&mut self.aborted)
     }
 
     fn peek_byte(&self, ahead: usize) -> Option<u8> {
@@ -259,7 +268,10 @@ impl<'a> Lexer<'a> {
         match word {
             "BODY" => Ok(Tok::Body),
             "END" => Ok(Tok::End),
-            "ABORT" => Err(start.error("the automaton was aborted by its producer (--ABORT--)")),
+            "ABORT" => {
+                self.aborted = true;
+                Err(start.error("the automaton was aborted by its producer (--ABORT--)"))
+            }
             _ => Err(start.error(format!("unknown marker '--{word}--'"))),
         }
     }
@@ -298,7 +310,7 @@ impl<'a> Lexer<'a> {
             self.int(pos)?
         } else if b == b'@' {
             self.bump();
-            let name = self.take_while(is_ident_rest);
+            let name = self.take_while(is_name_rest);
             if name.is_empty() {
                 return Err(pos.error("empty alias name after '@'"));
             }

@@ -69,7 +69,7 @@ pub(super) struct Parser<'a> {
 ///
 /// A text whose `--END--` is followed by another `HOA:` automaton is an error naming how many
 /// automata it holds: choose one with [`from_hoa_index`]. Other text after `--END--` is
-/// ignored.
+/// ignored, and so is an automaton its producer voided with `--ABORT--`.
 ///
 /// ε-jumps: the AP named by a header item `ldgba-epsilon: "NAME"` is the ε marker of
 /// [`super::to_hoa`] in [`super::EpsilonMode::Keep`]; edges whose every cube needs it become
@@ -77,18 +77,19 @@ pub(super) struct Parser<'a> {
 /// `aps`. `ldgba-epsilon: none` says no AP is ε. Without the item an AP named `epsilon` is
 /// the marker (the convention of Mungojerrie's files).
 pub fn from_hoa(text: &str) -> Result<Automaton, HoaError> {
-    let mut p = Parser::new(text, 0, Pos { line: 1, column: 1 });
-    p.header()?;
-    let aut = p.body()?;
-    let rest = automaton_starts(&mut p.lex);
-    if let Some(&(_, pos)) = rest.first() {
-        let n = rest.len() + 1;
+    let starts = automaton_starts(&mut Lexer::new(text));
+    if let [_, (_, pos), ..] = starts[..] {
+        let n = starts.len();
         return Err(pos.error(format!(
             "the input holds {n} automata; choose one by its 0-based index \
              (from_hoa_index, index=K, --index K)"
         )));
     }
-    Ok(aut)
+    // No complete automaton: parse from the start, for the error there.
+    let (offset, pos) = starts.first().copied().unwrap_or((0, Pos { line: 1, column: 1 }));
+    let mut p = Parser::new(text, offset, pos);
+    p.header()?;
+    p.body()
 }
 
 /// Read the `index`-th automaton (0-based) of a stream of HOA automata.
@@ -107,8 +108,8 @@ pub fn from_hoa_index(text: &str, index: usize) -> Result<Automaton, HoaError> {
     p.body()
 }
 
-/// Number of automata in a HOA stream (each from `HOA:` to `--END--`; counting stops at the
-/// first text that is not one).
+/// Number of automata in a HOA stream (each from `HOA:` to `--END--`; those voided by
+/// `--ABORT--` are skipped; counting stops at the first text that is not one).
 pub fn hoa_count(text: &str) -> usize {
     automaton_starts(&mut Lexer::new(text)).len()
 }
@@ -131,14 +132,18 @@ fn automaton_starts(lex: &mut Lexer<'_>) -> Vec<(usize, Pos)> {
             }) if h == "HOA" => {}
             _ => return out,
         }
-        loop {
+        let complete = loop {
             match lex.next_token() {
-                Ok(Token { tok: Tok::End, .. }) => break,
+                Ok(Token { tok: Tok::End, .. }) => break true,
+                // A voided automaton is skipped; the stream goes on after `--ABORT--`.
+                Err(_) if lex.take_aborted() => break false,
                 Ok(Token { tok: Tok::Eof, .. }) | Err(_) => return out,
                 Ok(_) => {}
             }
+        };
+        if complete {
+            out.push(start);
         }
-        out.push(start);
     }
 }
 
