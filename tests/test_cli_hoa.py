@@ -127,3 +127,19 @@ def test_an_ap_named_epsilon_is_never_read_silently_as_jumps(
     jumps = hoa("f_eps.hoa", F_EPS, 'ldgba-epsilon: "epsilon"\n')
     assert main(["check", model, jumps]) == 0  # the jump reading: every word accepted
     assert json.loads(capsys.readouterr().out)["max_p_phi"] == pytest.approx(1.0)
+
+
+def test_an_acceptance_too_large_to_convert_names_the_file_and_the_remedy(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    mdp, _ = _files(tmp_path)
+    pairs = " & ".join(f"(Fin({2 * i}) | Inf({2 * i + 1}))" for i in range(9))
+    marks = " ".join(str(i) for i in range(0, 18, 2))
+    hoa = tmp_path / "streett9.hoa"
+    hoa.write_text(f'HOA: v1\nStates: 1\nStart: 0\nAP: 1 "a"\nAcceptance: 18 {pairs}\n'
+                   f"--BODY--\nState: 0\n[0] 0 {{{marks}}}\n[!0] 0\n--END--\n", encoding="utf-8")
+    with pytest.raises(SystemExit) as info:
+        main(["check", str(mdp), str(hoa)])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "streett9.hoa: the acceptance condition has more than 256 disjuncts" in err
+    assert "autfilt --parity" in err and "Traceback" not in err

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from ldgba_rl import exact, model_cli, policy_file, scenarios
-from ldgba_rl._ldgba import MDP, Automaton, UnknownApError
+from ldgba_rl._ldgba import MDP, Automaton, StateLimitError, TranslateError, UnknownApError
 from ldgba_rl.scenario import Scenario
 from ldgba_rl.task import EPSILON_AP, epsilon_by_name, is_hoa_path, load_task, refuse_epsilon_label
 
@@ -118,7 +118,15 @@ def _run_check(args: argparse.Namespace, out: TextIO) -> int:
     _check_aps(aut, mdp, args.model)
     if args.formula is not None:
         refuse_epsilon_label(args.formula, aut, mdp.aps, args.model)
-    print(json.dumps(exact.check(mdp, aut, hard)), file=out)
+    try:
+        result = exact.check(mdp, aut, hard)
+    except (TranslateError, StateLimitError) as e:  # converting the HOA task for the product
+        if args.formula is None or not is_hoa_path(args.formula):
+            raise
+        named = type(e)(f"{args.formula.strip()}: {e}")
+        named.__dict__.update(getattr(e, "__dict__", {}))  # `limit`
+        raise named from None
+    print(json.dumps(result), file=out)
     return 0
 
 

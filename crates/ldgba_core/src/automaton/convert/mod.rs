@@ -41,13 +41,21 @@ pub use prepare::MAX_DISJUNCTS;
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum ConvertError {
     /// The conversion needed more states (or work) than allowed.
-    #[error("state limit of {limit} exceeded while converting the automaton to an LDGBA")]
+    #[error(
+        "state limit of {limit} exceeded while converting the automaton to an LDGBA: give a \
+         deterministic or limit-deterministic automaton (e.g. from Spot's `autfilt -D` or \
+         `ltl2tgba -D`), or the LTL formula itself"
+    )]
     StateLimit {
         /// The configured cap.
         limit: usize,
     },
     /// The acceptance condition's disjunctive normal form is too large.
-    #[error("the acceptance condition has more than {limit} disjuncts in disjunctive normal form")]
+    #[error(
+        "the acceptance condition has more than {limit} disjuncts in disjunctive normal form \
+         (a Streett condition of n pairs has 2^n): give an automaton with a parity or Rabin \
+         condition (e.g. from Spot's `autfilt --parity`), or the LTL formula"
+    )]
     AcceptanceTooLarge {
         /// Most disjuncts supported.
         limit: usize,
