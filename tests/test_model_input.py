@@ -319,3 +319,28 @@ def test_jani_with_a_real_variable_goes_through_drn(cli: Any, tmp_path: Path) ->
     assert json.loads(proc.stdout)["max_p_phi"] == pytest.approx(1.0, abs=1e-6)
     mdp = models.load_model(jani)
     assert mdp.num_states == 3
+
+
+def test_storm_explicit_files_are_read_through_storm(cli: Any, tmp_path: Path) -> None:
+    # Storm's explicit dialect: a type line, then `state choice target probability`; labels
+    # declared in the .lab file. From 0, choice 0 reaches goal (2) with 1/4 and the trap (3)
+    # otherwise; choice 1 goes to state 1, which reaches goal with 1/2: max Pr(F goal) = 1/2.
+    _stormpy()
+    (tmp_path / "m.tra").write_text(
+        "mdp\n0 0 2 0.25\n0 0 3 0.75\n0 1 1 1\n1 0 2 0.5\n1 0 3 0.5\n2 0 2 1\n3 0 3 1\n",
+        encoding="utf-8")
+    (tmp_path / "m.lab").write_text("#DECLARATION\ninit deadlock goal\n#END\n0 init\n2 goal\n",
+                                    encoding="utf-8")
+    mdp = models.load_model(tmp_path / "m.tra")
+    assert mdp.num_states == 4 and "goal" in mdp.aps
+    proc = cli("check", str(tmp_path / "m.tra"), "F goal")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["max_p_phi"] == pytest.approx(0.5, abs=1e-6)
+
+
+def test_a_constant_given_twice_and_a_directory_are_refused(tmp_path: Path) -> None:
+    with pytest.raises(L.MdpError, match="constant N given twice \\(3 and 4000\\)"):
+        models.parse_constants("N=3,N=4000")
+    (tmp_path / "m.prism").mkdir()
+    with pytest.raises(L.MdpError, match="a directory, not a file"):
+        models.load_model(tmp_path / "m.prism")

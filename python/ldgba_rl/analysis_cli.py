@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 from typing import Any, TextIO
 
-from ldgba_rl import exact, model_cli, policy_file, scenarios
+from ldgba_rl import exact, model_cli, models, policy_file, scenarios
 from ldgba_rl._ldgba import MDP, Automaton, StateLimitError, TranslateError, UnknownApError
 from ldgba_rl.scenario import Scenario
 from ldgba_rl.task import EPSILON_AP, epsilon_by_name, is_hoa_path, load_task, refuse_epsilon_label
@@ -83,9 +83,11 @@ def _model(name: str, args: argparse.Namespace) -> tuple[MDP, Scenario | None, A
     if path.suffix == ".toml" and args.model_format is None:
         sc = Scenario.from_toml(path)
         return sc.mdp(), sc, _task(args, sc)
-    if not path.exists():
+    if not path.is_file():
         hint = f"; {scenarios.suggest(name)}" if path.suffix in ("", ".toml") else ""
-        raise AnalysisCliError(f"cannot read MDP file {str(path)!r}: no such file{hint}")
+        hint = "" if path.is_dir() else hint
+        raise AnalysisCliError(f"cannot read MDP file {str(path)!r}: "
+                               f"{models.not_a_file(path)}{hint}")
     aut = _task(args, None)
     needed = list(aut.aps)
     if epsilon_by_name(args.formula, aut):
@@ -108,7 +110,8 @@ def _task(args: argparse.Namespace, scenario: Scenario | None) -> Automaton:
     if args.index is not None and not is_hoa_path(args.formula):
         raise AnalysisCliError("--index applies to a .hoa file, not to an LTL formula")
     if is_hoa_path(args.formula) and not Path(args.formula).is_file():
-        raise AnalysisCliError(f"cannot read HOA file {args.formula!r}: no such file")
+        raise AnalysisCliError(f"cannot read HOA file {args.formula!r}: "
+                               f"{models.not_a_file(Path(args.formula))}")
     return load_task(args.formula, args.index)
 
 

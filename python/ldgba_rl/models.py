@@ -102,11 +102,42 @@ def load_model(path: str | os.PathLike[str], format: str | None = None,
         lab = p.with_suffix(".lab")
         if not lab.is_file():
             raise MdpError(f"{p}: PRISM explicit files need the labels file {str(lab)!r} beside it")
+        if _storm_explicit(p):
+            return _storm_explicit_model(p, lab, label_list)
         sta = p.with_suffix(".sta")
         sta_arg = os.fspath(sta) if sta.is_file() else None
         return _native(lambda: MDP.from_explicit(os.fspath(p), os.fspath(lab), sta_arg,
                                                  labels=label_list), p)
     return _through_storm(p, fmt, constants, label_list, build_only)
+
+
+_STORM_EXPLICIT_TYPES = ("dtmc", "mdp", "ctmc", "ma")
+"""The first line of a ``.tra`` file in Storm's explicit format (PRISM's starts with counts)."""
+
+
+def _storm_explicit(tra: Path) -> bool:
+    """Whether `tra` is in Storm's explicit format rather than PRISM's."""
+    try:
+        with open(tra, encoding="utf-8", errors="replace") as f:
+            for line in f:
+                if line.strip():
+                    return line.split()[0].lower() in _STORM_EXPLICIT_TYPES
+    except OSError:
+        return False
+    return False
+
+
+def _storm_explicit_model(tra: Path, lab: Path, labels: list[str] | None) -> MDP:
+    """A model in Storm's explicit format (first line ``mdp`` or ``dtmc``, a ``#DECLARATION``
+    labels file), built by Storm and handed over like a PRISM model."""
+    storm = _stormpy()
+    try:
+        with _quiet(storm):
+            built = storm.build_model_from_explicit(os.fspath(tra), os.fspath(lab))
+    except Exception as e:
+        raise MdpError(f"{tra}: Storm cannot read its explicit format: {_storm_message(e)}") \
+            from None
+    return _hand_over(storm, tra, built, labels)
 
 
 def _native(read: Any, path: Path) -> MDP:
@@ -153,7 +184,10 @@ def parse_constants(constants: Constants) -> dict[str, str]:
             name, eq, value = part.partition("=")
             if not eq or not name.strip() or not value.strip():
                 raise MdpError(f"constant {part!r}: expected NAME=VALUE")
-            out[name.strip()] = value.strip()
+            name = name.strip()
+            if name in out:
+                raise MdpError(f"constant {name} given twice ({out[name]} and {value.strip()})")
+            out[name] = value.strip()
         return out
     raise MdpError(f"constants must be a dict or 'N=4,K=2', not {type(constants).__name__}")
 
@@ -186,9 +220,14 @@ def _quiet(storm: Any) -> Iterator[None]:
         dev.set_log_level(level)
 
 
+def not_a_file(path: Path) -> str:
+    """Why `path` cannot be read as a file: "no such file" or "a directory, not a file"."""
+    return "a directory, not a file" if path.is_dir() else "no such file"
+
+
 def _parse(storm: Any, path: Path, fmt: str) -> Any:
     if not path.is_file():
-        raise MdpError(f"cannot read {str(path)!r}: no such file")
+        raise MdpError(f"cannot read {str(path)!r}: {not_a_file(path)}")
     try:
         with _quiet(storm):
             if fmt == "prism":
@@ -282,6 +321,11 @@ def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str]
             built = storm.build_model(model, options=_builder_options(storm, model, only))
     except Exception as e:
         raise MdpError(f"{path}: Storm cannot build the model: {_storm_message(e)}") from None
+    return _hand_over(storm, path, built, labels)
+
+
+def _hand_over(storm: Any, path: Path, built: Any, labels: list[str] | None) -> MDP:
+    """Storm's built model `built` of `path`, handed to the core as arrays (or through DRN)."""
     kind = _type_name(built.model_type)
     if kind not in _TYPES_OK:
         raise MdpError(f"{path}: Storm built a {kind}; ldgba-rl needs an MDP or DTMC")

@@ -50,7 +50,8 @@ pub struct SparseModel {
 /// A malformed-array error.
 fn bad(message: String) -> MdpError {
     MdpError::Unsupported {
-        format: FORMAT,
+        // Read as "Storm's model not supported: ...".
+        format: "Storm's",
         message,
     }
 }
