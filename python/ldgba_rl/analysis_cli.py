@@ -118,7 +118,7 @@ def _task(args: argparse.Namespace, scenario: Scenario | None) -> Automaton:
 def _run_check(args: argparse.Namespace, out: TextIO) -> int:
     mdp, scenario, aut = _model(args.model, args)
     hard = args.hard if args.hard is not None else (scenario.hard if scenario else None)
-    _check_aps(aut, mdp, args.model)
+    _check_aps(aut, mdp, args.model, args.formula)
     if args.formula is not None:
         refuse_epsilon_label(args.formula, aut, mdp.aps, args.model)
     try:
@@ -133,13 +133,15 @@ def _run_check(args: argparse.Namespace, out: TextIO) -> int:
     return 0
 
 
-def _check_aps(aut: Automaton, mdp: MDP, model: str = "the model") -> None:
-    """A formula AP that is not one of the model's labels is an ``UnknownApError`` naming
-    the model file."""
+def _check_aps(aut: Automaton, mdp: MDP, model: str = "the model",
+               task: str | None = None) -> None:
+    """A task AP that is not one of the model's labels is an ``UnknownApError`` naming
+    the model file (and the task's HOA file)."""
+    where = f"in {task.strip()}" if task is not None and is_hoa_path(task) else "in the formula"
     for ap in aut.aps:
         if ap not in mdp.aps:
             labels = ", ".join(f"'{a}'" for a in mdp.aps) or "(none)"
-            err = UnknownApError(f"{model}: unknown atomic proposition '{ap}' in the formula; "
+            err = UnknownApError(f"{model}: unknown atomic proposition '{ap}' {where}; "
                                  f"the model's labels are {labels}")
             err.ap, err.aps = ap, list(mdp.aps)
             raise err
