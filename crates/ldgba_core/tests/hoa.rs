@@ -353,7 +353,7 @@ States: 1
 Start: 0
 AP: 3 "a" "b" "c"
 acc-name: generalized-Buchi 2
-Unknown-Semantic: 1 "x" t foo
+unknown-item: 1 "x" t foo
 controllable-AP: 1 2
 --BODY--
 State: 0
@@ -364,6 +364,11 @@ State: 0
 --END--
 "#;
     let a = from_hoa(text).unwrap();
+    // An unknown item with an upper-case initial may change the meaning (HOA): refused.
+    let upper = text.replace("unknown-item:", "Unknown-Semantic:");
+    let err = from_hoa(&upper).unwrap_err();
+    assert!(err.message.contains("unknown header item 'Unknown-Semantic:'"), "{err}");
+    assert_eq!(err.line, 11);
     let e = &a.states[0].edges;
     // !(b & c) is !b | !c.
     assert_eq!(

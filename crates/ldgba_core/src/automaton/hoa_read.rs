@@ -332,8 +332,18 @@ impl<'a> Parser<'a> {
                     self.bump()?;
                 }
             }
-            // properties:, controllable-AP: and unknown items: HOA says properties are
-            // redundant; unknown items cannot be acted upon anyway. v1.1 negates properties
+            // HOA gives an item that starts with an upper-case letter a meaning a reader
+            // must know (`Alphabet:` of a v1.1 draft replaces `AP:`): ignoring it could
+            // change the automaton read.
+            _ if name.starts_with(|c: char| c.is_ascii_uppercase()) => {
+                return Err(pos.error(format!(
+                    "unknown header item '{name}:': HOA items starting with an upper-case \
+                     letter may change the automaton's meaning, and this reader does not know \
+                     it; remove it if the automaton means the same without it"
+                )));
+            }
+            // properties:, controllable-AP: and unknown lower-case items: HOA says properties
+            // are redundant, and lower-case items may be ignored. v1.1 negates properties
             // with `!` (`!deterministic`).
             _ => {
                 while let Tok::Bool(_) | Tok::Int(_) | Tok::Str(_) | Tok::Ident(_) | Tok::Not =
