@@ -1,7 +1,9 @@
 //! HOA reading and writing: round trips, files as Spot and Owl write them, error positions,
 //! and robustness of the reader on arbitrary input.
 
-use ldgba_core::automaton::{accepts_lasso, from_hoa, from_hoa_index, hoa_count, to_hoa, EpsilonMode};
+use ldgba_core::automaton::{
+    accepts_lasso, from_hoa, from_hoa_index, hoa_count, to_hoa, EpsilonMode,
+};
 use ldgba_core::{AccCond, Automaton, Cube, Edge, Guard, State};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -367,7 +369,11 @@ State: 0
     // An unknown item with an upper-case initial may change the meaning (HOA): refused.
     let upper = text.replace("unknown-item:", "Unknown-Semantic:");
     let err = from_hoa(&upper).unwrap_err();
-    assert!(err.message.contains("unknown header item 'Unknown-Semantic:'"), "{err}");
+    assert!(
+        err.message
+            .contains("unknown header item 'Unknown-Semantic:'"),
+        "{err}"
+    );
     assert_eq!(err.line, 11);
     let e = &a.states[0].edges;
     // !(b & c) is !b | !c.
@@ -850,7 +856,10 @@ fn an_aborted_automaton_is_skipped_and_the_stream_goes_on() {
     // Between two automata it does not hide the second.
     let text = format!("{one}{aborted}{two}");
     assert_eq!(hoa_count(&text), 2);
-    assert!(from_hoa(&text).unwrap_err().to_string().contains("holds 2 automata"));
+    assert!(from_hoa(&text)
+        .unwrap_err()
+        .to_string()
+        .contains("holds 2 automata"));
     assert_eq!(from_hoa_index(&text, 1).unwrap(), from_hoa(&two).unwrap());
     // Alone, it is the error it was.
     let err = from_hoa(aborted).unwrap_err().to_string();

@@ -92,10 +92,17 @@ impl Parser<'_> {
                 _ => return Err(found(&t, "'State:' or '--END--'")),
             }
         };
-        let eps = if named { eps } else { settle_epsilon(eps, &raw) };
+        let eps = if named {
+            eps
+        } else {
+            settle_epsilon(eps, &raw)
+        };
         if eps.is_none() && file_aps.len() > super::hoa_read::MAX_APS {
             let pos = self.h.ap_pos.unwrap_or(end);
-            let msg = format!("more than {} APs are not supported", super::hoa_read::MAX_APS);
+            let msg = format!(
+                "more than {} APs are not supported",
+                super::hoa_read::MAX_APS
+            );
             return Err(pos.error(msg));
         }
         let marked = lower_edges(&ctx, eps, raw, &mut defs);

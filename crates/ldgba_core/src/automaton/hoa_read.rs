@@ -86,7 +86,10 @@ pub fn from_hoa(text: &str) -> Result<Automaton, HoaError> {
         )));
     }
     // No complete automaton: parse from the start, for the error there.
-    let (offset, pos) = starts.first().copied().unwrap_or((0, Pos { line: 1, column: 1 }));
+    let (offset, pos) = starts
+        .first()
+        .copied()
+        .unwrap_or((0, Pos { line: 1, column: 1 }));
     let mut p = Parser::new(text, offset, pos);
     p.header()?;
     p.body()
