@@ -330,9 +330,10 @@ def _hand_over(storm: Any, path: Path, built: Any, labels: list[str] | None) -> 
     if kind not in _TYPES_OK:
         raise MdpError(f"{path}: Storm built a {kind}; ldgba-rl needs an MDP or DTMC")
     if len(built.initial_states) != 1:
+        how = ("give the start with 'init ... endinit' for a single state, or add"
+               if EXTENSIONS.get(path.suffix.lower()) == "prism" else "add")
         raise MdpError(f"{path}: {len(built.initial_states)} initial states; ldgba-rl needs one: "
-                       f"give the start with 'init ... endinit' for a single state, or add a start "
-                       f"state that moves to the others")
+                       f"{how} a start state that moves to the others")
     names = set(built.labeling.get_labels())
     declared = [n for n in ("init", "deadlock") if n in names]
     declared += sorted(names - {"init", "deadlock"})
