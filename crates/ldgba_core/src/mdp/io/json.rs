@@ -40,6 +40,18 @@ struct Doc {
 impl Mdp {
     /// Read an MDP from the JSON schema of docs/formats.md; the result is normalized and validated.
     pub fn from_json(text: &str) -> Result<Mdp, MdpError> {
+        // serde would also take the fields as a positional array, with errors naming types.
+        let start = text.len() - text.trim_start().len();
+        if !matches!(text.trim_start().as_bytes().first(), None | Some(b'{')) {
+            let before = &text[..start];
+            return Err(MdpError::Json {
+                message: "expected a JSON object with the keys aps, num_states, \
+                          initial_state, transitions and labels (docs/formats.md)"
+                    .into(),
+                line: before.matches('\n').count() + 1,
+                column: before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1,
+            });
+        }
         let doc: Doc = serde_json::from_str(text).map_err(|e| MdpError::from_json(&e))?;
         doc.into_mdp()
     }
@@ -301,6 +313,23 @@ mod tests {
                         [0, "stay", 0, 1], [1, "go", 2, 1.0], [2, "stay", 2, 1]],
         "labels": [[1, ["a"], 0.8], [1, [], 0.2], [2, ["obs", "a"], 1]]
     }"#;
+
+    #[test]
+    fn a_document_that_is_not_an_object_is_named_as_such() {
+        for (text, line, column) in [("[1, 2]", 1, 1), ("\n  \"x\"", 2, 3), ("3", 1, 1)] {
+            match Mdp::from_json(text) {
+                Err(MdpError::Json {
+                    message,
+                    line: l,
+                    column: c,
+                }) => {
+                    assert!(message.starts_with("expected a JSON object"), "{message}");
+                    assert_eq!((l, c), (line, column), "{text:?}");
+                }
+                other => panic!("{text:?}: {other:?}"),
+            }
+        }
+    }
 
     #[test]
     fn reads_the_spec_schema() {
