@@ -143,3 +143,33 @@ def test_an_acceptance_too_large_to_convert_names_the_file_and_the_remedy(
     err = capsys.readouterr().err
     assert "streett9.hoa: the acceptance condition has more than 256 disjuncts" in err
     assert "autfilt --parity" in err and "Traceback" not in err
+
+
+def test_the_epsilon_guess_is_the_reader_s_for_the_automaton_chosen(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], caplog: pytest.LogCaptureFixture,
+) -> None:
+    (tmp_path / "m.json").write_text(json.dumps(EPS_MDP), encoding="utf-8")
+    model = str(tmp_path / "m.json")
+    # The AP list split over lines, as HOA allows: still the marker's shape, still refused.
+    split = (HEAD.format(extra="") + F_EPS).replace('AP: 1 "epsilon"', 'AP: 1\n  "epsilon"')
+    (tmp_path / "split.hoa").write_text(split, encoding="utf-8")
+    with pytest.raises(SystemExit):
+        main(["check", model, str(tmp_path / "split.hoa")])
+    assert "ldgba-epsilon: none" in capsys.readouterr().err
+    # A stream: automaton 0 is GF epsilon (ordinary), automaton 1 the marker's shape.
+    stream = HEAD.format(extra="") + GF_EPS + HEAD.format(extra="") + F_EPS
+    (tmp_path / "two.hoa").write_text(stream, encoding="utf-8")
+    caplog.clear()
+    assert _check([model, str(tmp_path / "two.hoa"), "--index", "0"], capsys) == pytest.approx(0.5)
+    assert not [r for r in caplog.records if "ε-jumps" in r.getMessage()]
+    with pytest.raises(SystemExit):
+        main(["check", model, str(tmp_path / "two.hoa"), "--index", "1"])
+    assert "two.hoa" in capsys.readouterr().err
+    # A scenario whose formula is such a file: check and train refuse it alike.
+    (tmp_path / "sc.toml").write_text(
+        'formula = "split.hoa"\n[mdp]\nkind = "json"\nfile = "m.json"\n'
+        "[train]\nepisodes = 10\nhorizon = 5\n", encoding="utf-8")
+    for command in (["check"], ["train", "--out", str(tmp_path / "run"), "--no-progress"]):
+        with pytest.raises(SystemExit):
+            main([command[0], str(tmp_path / "sc.toml"), *command[1:]])
+        assert "ldgba-epsilon: none" in capsys.readouterr().err

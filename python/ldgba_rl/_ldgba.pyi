@@ -138,6 +138,9 @@ class Automaton:
     def from_hoa(text: str, index: int | None = None) -> Automaton:
         """Read an automaton in HOA v1/v1.1 format; ``index`` picks one of several."""
     @staticmethod
+    def from_hoa_guessing(text: str, index: int | None = None) -> tuple[Automaton, bool]:
+        """``from_hoa``, and whether it took an AP named "epsilon" as the ε-jump marker by its name."""
+    @staticmethod
     def hoa_count(text: str) -> int:
         """Number of automata in a HOA text."""
     def to_ldgba(self, max_states: int = 100000) -> Automaton:

@@ -90,11 +90,11 @@ def _model(name: str, args: argparse.Namespace) -> tuple[MDP, Scenario | None, A
                                f"{models.not_a_file(path)}{hint}")
     aut = _task(args, None)
     needed = list(aut.aps)
-    if epsilon_by_name(args.formula, aut):
-        needed.append(EPSILON_AP)  # to refuse a model with that label (refuse_epsilon_label)
+    # To refuse a model with that label (refuse_epsilon_label).
+    optional = [EPSILON_AP] if epsilon_by_name(args.formula, args.index) else []
     if args.hard is not None:
         needed += Automaton.from_ltl(args.hard).aps
-    return model_cli.load(path, args, build_only=needed), None, aut
+    return model_cli.load(path, args, build_only=needed, build_if_declared=optional), None, aut
 
 
 def _task(args: argparse.Namespace, scenario: Scenario | None) -> Automaton:
@@ -120,7 +120,10 @@ def _run_check(args: argparse.Namespace, out: TextIO) -> int:
     hard = args.hard if args.hard is not None else (scenario.hard if scenario else None)
     _check_aps(aut, mdp, args.model, args.formula)
     if args.formula is not None:
-        refuse_epsilon_label(args.formula, aut, mdp.aps, args.model)
+        refuse_epsilon_label(args.formula, args.index, mdp.aps, args.model)
+    elif scenario is not None:
+        index = args.index if args.index is not None else scenario.formula_index
+        refuse_epsilon_label(scenario.formula, index, mdp.aps, args.model)
     try:
         result = exact.check(mdp, aut, hard)
     except (TranslateError, StateLimitError) as e:  # converting the HOA task for the product

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -25,12 +26,14 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
 
 
 def load(path: str | Path, args: argparse.Namespace,
-         build_only: list[str] | None = None) -> MDP:
+         build_only: list[str] | None = None, build_if_declared: Sequence[str] = ()) -> MDP:
     """The model in ``path`` read with the options of :func:`add_model_options`; through Storm,
-    with only the labels ``build_only`` names if given (see :func:`models.load_model`)."""
+    with only the labels ``build_only`` names if given, and those of ``build_if_declared``
+    the model declares (see :func:`models.load_model`)."""
     constants = ",".join(args.const) if args.const else None
     labels = [a.strip() for a in args.labels.split(",") if a.strip()] if args.labels else None
-    return models.load_model(path, args.model_format, constants, labels, build_only)
+    return models.load_model(path, args.model_format, constants, labels, build_only,
+                             build_if_declared)
 
 
 def add_convert(sub: Any) -> None:

@@ -68,7 +68,8 @@ def format_of(path: str | os.PathLike[str], format: str | None = None) -> str:
 
 def load_model(path: str | os.PathLike[str], format: str | None = None,
                constants: Constants = None, labels: Sequence[str] | None = None,
-               build_only: Sequence[str] | None = None) -> MDP:
+               build_only: Sequence[str] | None = None,
+               build_if_declared: Sequence[str] = ()) -> MDP:
     """Read the model in ``path``; ``format`` overrides the extension (one of :data:`FORMATS`).
 
     ``constants`` (PRISM and JANI only) gives values to undefined constants; ``labels`` keeps
@@ -80,7 +81,8 @@ def load_model(path: str | os.PathLike[str], format: str | None = None,
     a model for one property, so states and actions get generic names. It is what ``check``
     needs (max Pr reads labels only) and saves Storm about a quarter of its build on a large
     model. A name that is not one of the model's labels builds every label instead, so that
-    the unknown-AP error can list them.
+    the unknown-AP error can list them. ``build_if_declared`` names labels built too where the
+    program declares them, and otherwise not needed.
     """
     fmt = format_of(path, format)
     p = Path(path)
@@ -110,7 +112,7 @@ def load_model(path: str | os.PathLike[str], format: str | None = None,
         sta_arg = os.fspath(sta) if sta.is_file() else None
         return _native(lambda: MDP.from_explicit(os.fspath(p), os.fspath(lab), sta_arg,
                                                  labels=label_list), p)
-    return _through_storm(p, fmt, constants, label_list, build_only)
+    return _through_storm(p, fmt, constants, label_list, build_only, build_if_declared)
 
 
 _STORM_EXPLICIT_TYPES = ("dtmc", "mdp", "ctmc", "ma")
@@ -295,19 +297,21 @@ def _builder_options(storm: Any, model: Any = None, only: Sequence[str] | None =
     return options
 
 
-def _only_labels(model: Any, fmt: str, build_only: Sequence[str] | None) -> list[str] | None:
+def _only_labels(model: Any, fmt: str, build_only: Sequence[str] | None,
+                 if_declared: Sequence[str] = ()) -> list[str] | None:
     """The labels to build for ``build_only``: None (every label) unless the model is a PRISM
     program that declares each of them (``init`` is built anyway; ``deadlock`` and a name the
-    program lacks need the full build)."""
+    program lacks need the full build), with those of ``if_declared`` that it declares."""
     if build_only is None or fmt != "prism":
         return None
-    wanted = sorted(set(build_only) - {"init"})
+    wanted = set(build_only) - {"init"}
     declared = {label.name for label in model.labels}
-    return wanted if set(wanted) <= declared else None
+    return sorted(wanted | (set(if_declared) & declared)) if wanted <= declared else None
 
 
 def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str] | None,
-                   build_only: Sequence[str] | None = None) -> MDP:
+                   build_only: Sequence[str] | None = None,
+                   build_if_declared: Sequence[str] = ()) -> MDP:
     """Build the explicit model with Storm and hand it to the core as arrays."""
     storm = _stormpy()
     model = _parse(storm, path, fmt)
@@ -317,7 +321,7 @@ def _through_storm(path: Path, fmt: str, constants: Constants, labels: list[str]
                        f"use its embedded DTMC if the timing does not matter to the task)")
     model = _instantiate(storm, path, model, constants)
     # A label filter names labels to keep, which the model must then have: every label.
-    only = _only_labels(model, fmt, build_only) if labels is None else None
+    only = _only_labels(model, fmt, build_only, build_if_declared) if labels is None else None
     try:
         with _quiet(storm):
             built = storm.build_model(model, options=_builder_options(storm, model, only))
@@ -382,7 +386,7 @@ def _umb_arrays(storm: Any, built: Any, declared: list[str], file: str) -> _Arra
         return None
     try:
         return _read_umb(file, declared)
-    except (KeyError, TypeError, ValueError, tarfile.TarError):
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError, tarfile.TarError):
         return None  # a layout this reader does not know: the DRN route
 
 

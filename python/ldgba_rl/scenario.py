@@ -308,7 +308,7 @@ class Scenario:
         model = mdp or self.mdp()
         task = self.automaton()
         with _located(f"{self.source}: formula"):
-            refuse_epsilon_label(self.formula, task, model.aps, "the model")
+            refuse_epsilon_label(self.formula, self.formula_index, model.aps, "the model")
         if self.hard is None:
             with _located(self.source):
                 return RelaxedProduct(model, task, **params)

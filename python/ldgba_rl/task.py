@@ -7,7 +7,6 @@ through :func:`load_task`; the product converts a HOA automaton to an LDGBA when
 from __future__ import annotations
 
 import logging
-import re
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -43,38 +42,34 @@ def load_task(task: str, index: int | None = None) -> Automaton:
     except UnicodeDecodeError as e:
         raise HoaError(f"{path}: not UTF-8 text ({e.reason})") from None
     try:
-        aut = Automaton.from_hoa(text, index=index)
+        aut, guessed = Automaton.from_hoa_guessing(text, index=index)
     except HoaError as e:
         raise HoaError(f"{path}: {e}") from None
-    if _epsilon_by_name(text, aut):
+    if guessed:
         log.warning("%s: the AP \"%s\" is read as Mungojerrie's marker of ε-jumps; if it is a "
                     "label of the model, add the header line 'ldgba-epsilon: none'", path,
                     EPSILON_AP)
     return aut
 
 
-def _epsilon_by_name(text: str, aut: Automaton) -> bool:
-    """Whether reading `text` turned its AP "epsilon" into ε-jumps by that name alone."""
-    declared = re.search(rf'^\s*AP:[^\n]*"{EPSILON_AP}"', text, re.MULTILINE) is not None
-    return declared and EPSILON_AP not in aut.aps and "ldgba-epsilon:" not in text
-
-
-def epsilon_by_name(task: str, aut: Automaton) -> bool:
-    """Whether `aut`, read from the task `task`, took an AP named "epsilon" as the marker of
-    ε-jumps by its name (a ``.hoa`` file without ``ldgba-epsilon:``)."""
-    if not is_hoa_path(task):
+def epsilon_by_name(task: str | None, index: int | None = None) -> bool:
+    """Whether the automaton of the task `task` (its `index`-th, for a ``.hoa`` file) takes an
+    AP named "epsilon" as the marker of ε-jumps by its name alone (no ``ldgba-epsilon:``)."""
+    if task is None or not is_hoa_path(task):
         return False
     try:
         text = Path(task.strip()).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError):
+        return Automaton.from_hoa_guessing(text, index=index)[1]
+    except (OSError, UnicodeDecodeError, HoaError):
         return False
-    return _epsilon_by_name(text, aut)
 
 
-def refuse_epsilon_label(task: str, aut: Automaton, labels: Iterable[str], model: str) -> None:
-    """A ``HoaError`` when `aut` read the AP "epsilon" of `task` as ε-jumps while the model
-    has a label of that name: the file would then mean another task than the user's."""
-    if EPSILON_AP in labels and epsilon_by_name(task, aut):
+def refuse_epsilon_label(task: str | None, index: int | None, labels: Iterable[str],
+                         model: str) -> None:
+    """A ``HoaError`` when the task's automaton reads the AP "epsilon" as ε-jumps by its name
+    while the model has a label of that name: the file would then mean another task than the
+    user's (docs/formats.md, "ε-jumps")."""
+    if task is not None and EPSILON_AP in labels and epsilon_by_name(task, index):
         raise HoaError(f"{task.strip()}: the AP \"{EPSILON_AP}\" marks ε-jumps by Mungojerrie's "
                        f"convention, but {model} has a label \"{EPSILON_AP}\": add the header "
                        f"line 'ldgba-epsilon: none' to read it as that label, or "

@@ -2,7 +2,7 @@
 //! and robustness of the reader on arbitrary input.
 
 use ldgba_core::automaton::{
-    accepts_lasso, from_hoa, from_hoa_index, hoa_count, to_hoa, EpsilonMode,
+    accepts_lasso, from_hoa, from_hoa_guessing, from_hoa_index, hoa_count, to_hoa, EpsilonMode,
 };
 use ldgba_core::{AccCond, Automaton, Cube, Edge, Guard, State};
 use proptest::prelude::*;
@@ -459,11 +459,13 @@ HOA: v1 this second automaton of the stream is not read $$$
 
 #[test]
 fn epsilon_ap_gives_jumps() {
-    // Mungojerrie-style: jumps are [k] edges, letter edges carry !k (here k = 1).
+    // Jumps are [k] edges, letter edges carry !k (here k = 1); `[!0 | 1]` joins a jump cube to
+    // letters, which a file without the header item is not taken to mean (below).
     let text = r#"HOA: v1
 States: 3
 Start: 0
 AP: 2 "a" "epsilon"
+ldgba-epsilon: "epsilon"
 acc-name: Buchi
 Acceptance: 1 Inf(0)
 --BODY--
@@ -478,6 +480,8 @@ State: 2
 [!0 | 1] 2
 --END--
 "#;
+    let guessed = text.replace("ldgba-epsilon: \"epsilon\"\n", "");
+    assert_eq!(from_hoa(&guessed).unwrap().aps, vec!["a", "epsilon"]);
     let a = from_hoa(text).unwrap();
     assert_eq!(a.aps, vec!["a"]);
     assert_eq!(a.states[0].epsilon, vec![1, 2]);
@@ -536,6 +540,12 @@ fn an_ap_named_epsilon_is_ordinary_where_the_file_does_not_use_it_as_the_marker(
         "State: 0\n[0] 1\nState: 1\n[0] 0 {0}\n",
         // Implicit labels name every AP in every letter.
         "State: 0\n1\n0\n1\n0\nState: 1\n1 {0}\n1\n1\n1\n",
+        // A jump cube beside letters.
+        "State: 0\n[0 | 1] 1\n[!0] 0\nState: 1\n[t] 1 {0}\n",
+        // The only other edge is false: no letter edge.
+        "State: 0\n[0] 1\n[f] 0\nState: 1\n[0] 0 {0}\n",
+        // A state label.
+        "State: [0] 0\n1\nState: 1\n[t] 1 {0}\n",
     ];
     for body in cases {
         let text = format!(
@@ -546,6 +556,19 @@ fn an_ap_named_epsilon_is_ordinary_where_the_file_does_not_use_it_as_the_marker(
         assert_eq!(a.aps, vec!["epsilon", "b"], "{body}");
         assert!(a.states.iter().all(|s| s.epsilon.is_empty()), "{body}");
     }
+    // One AP, implicit labels: the letter `epsilon` is no jump.
+    let one = "HOA: v1\nStates: 2\nStart: 0\nAP: 1 \"epsilon\"\nAcceptance: 1 Inf(0)\n\
+               --BODY--\nState: 0\n0\n1\nState: 1 {0}\n1\n0\n--END--\n";
+    let (a, guessed) = from_hoa_guessing(one, None).unwrap();
+    assert!(!guessed && a.aps == vec!["epsilon"] && a.states[0].epsilon.is_empty());
+    // Mungojerrie's shape is guessed, and the guess is reported.
+    let mj = "HOA: v1\nStates: 2\nStart: 0\nAP: 2 \"a\" \"epsilon\"\nAcceptance: 1 Inf(0)\n\
+              --BODY--\nState: 0\n[t] 0\n[1] 1\nState: 1\n[0] 1 {0}\n--END--\n";
+    let (a, guessed) = from_hoa_guessing(mj, None).unwrap();
+    assert!(guessed && a.aps == vec!["a"] && a.states[0].epsilon == vec![1]);
+    let stream = format!("{}{mj}", gf("epsilon", ""));
+    assert!(!from_hoa_guessing(&stream, Some(0)).unwrap().1);
+    assert!(from_hoa_guessing(&stream, Some(1)).unwrap().1);
     // The header item decides whatever the use.
     let named = from_hoa(&gf("epsilon", "ldgba-epsilon: none\n")).unwrap();
     assert_eq!(named.states, b.states);

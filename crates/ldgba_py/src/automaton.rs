@@ -125,6 +125,23 @@ impl PyAutomaton {
         Ok(PyAutomaton { inner })
     }
 
+    /// `from_hoa`, and whether it took an AP named "epsilon" as the ε-jump marker by its name.
+    #[staticmethod]
+    #[pyo3(signature = (text, index=None))]
+    fn from_hoa_guessing(py: Python<'_>, text: &str, index: Option<i64>) -> PyResult<(Self, bool)> {
+        let text = text.to_owned();
+        let index = index
+            .map(|i| {
+                usize::try_from(i).map_err(|_| {
+                    PyValueError::new_err(format!("index must be at least 0, not {i}"))
+                })
+            })
+            .transpose()?;
+        let (inner, guessed) =
+            core_call(py, "from_hoa", move || aut::from_hoa_guessing(&text, index))?;
+        Ok((PyAutomaton { inner }, guessed))
+    }
+
     /// Read the exact JSON form written by `to_json` (the `automaton` of policy files);
     /// raises `ValueError` naming the problem.
     #[staticmethod]

@@ -119,13 +119,14 @@ def _load(pair: Pair) -> tuple[MDP, Automaton, str | None]:
     """The MDP, the task's automaton and the hard task (scenarios only)."""
     if pair.scenario_file is not None:
         sc = Scenario.from_toml(pair.scenario_file)
-        return sc.mdp(), load_task(pair.formula), sc.hard
+        mdp = sc.mdp()
+        refuse_epsilon_label(pair.formula, None, mdp.aps, str(pair.scenario_file))
+        return mdp, load_task(pair.formula), sc.hard
     assert pair.model_file is not None
     mdp = models.load_model(pair.model_file, pair.model_format, pair.constants,
                             list(pair.labels) if pair.labels else None)
-    aut = load_task(pair.formula)
-    refuse_epsilon_label(pair.formula, aut, mdp.aps, str(pair.model_file))
-    return mdp, aut, None
+    refuse_epsilon_label(pair.formula, None, mdp.aps, str(pair.model_file))
+    return mdp, load_task(pair.formula), None
 
 
 def _figures(ev: Any) -> dict[str, Any]:

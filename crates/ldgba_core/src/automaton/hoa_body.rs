@@ -25,6 +25,8 @@ struct RawEdge {
     target: u32,
     marks: u64,
     label: Dnf,
+    /// Labelled on the edge itself (`[...] target`), not by its state or implicitly.
+    explicit: bool,
 }
 
 /// What the body needs from the header.
@@ -239,6 +241,7 @@ impl Parser<'_> {
                 target,
                 marks: marks | state_marks,
                 label: dnf,
+                explicit: labelled,
             });
         }
         if implicit > 0 && implicit != letters {
@@ -252,13 +255,19 @@ impl Parser<'_> {
 }
 
 /// The ε AP of a file without `ldgba-epsilon:`: the AP named `epsilon` marks ε-edges
-/// (Mungojerrie's convention) only where the file uses it as such: some edges are `[epsilon]`
-/// alone and lead to another state, some are letters, and no cube needs it together with
-/// another literal. Otherwise it is an ordinary AP (docs/formats.md, "ε-jumps").
+/// (Mungojerrie's convention) only where the file uses it as such: some edges are labelled
+/// `[epsilon]` alone and lead to another state, some edges are letters, every label that
+/// names it is an edge's own, and no cube needs it with another literal or beside letter
+/// cubes. Otherwise it is an ordinary AP (docs/formats.md, "ε-jumps").
 fn settle_epsilon(eps: Option<u32>, raw: &[RawEdge]) -> Option<u32> {
     let e = eps?;
     let (mut jumps, mut letters) = (false, false);
-    for r in raw {
+    for r in raw.iter().filter(|r| !r.label.is_empty()) {
+        let bit = 1u128 << (e & 127);
+        if !r.explicit && r.label.iter().any(|c| c.care & bit != 0) {
+            // A state label or an implicit label naming it: an ordinary AP's letters.
+            return None;
+        }
         match label::epsilon_use(&r.label, e) {
             EpsilonUse::Other => return None,
             // A jump to itself reads nothing and does nothing: not a marker's edge.

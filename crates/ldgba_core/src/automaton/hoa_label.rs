@@ -158,11 +158,12 @@ pub(crate) enum Lowered {
 /// How a label uses the AP at index `eps`, read as Mungojerrie's ε marker.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum EpsilonUse {
-    /// A letter edge: some cube does not need `eps` (it may say `!eps`).
+    /// Not at all, or only as `!eps`: a letter edge (or a false one).
     Letters,
     /// An ε-edge: every cube is `eps` alone, un-negated (`[eps]`).
     Jump,
-    /// Not the marker's use: a cube needs `eps` together with another literal.
+    /// Not the marker's use: a cube needs `eps` with another literal, or the label joins an
+    /// `eps` cube to letter cubes (`[eps | a]`).
     Other,
 }
 
@@ -170,9 +171,10 @@ pub(crate) enum EpsilonUse {
 pub(crate) fn epsilon_use(dnf: &[PCube], eps: u32) -> EpsilonUse {
     let bit = 1u128 << (eps & 127);
     let needs = |c: &PCube| c.care & c.value & bit != 0;
-    if dnf.iter().any(|c| needs(c) && c.care != bit) {
+    let jumps = dnf.iter().filter(|c| needs(c)).count();
+    if dnf.iter().any(|c| needs(c) && c.care != bit) || (jumps > 0 && jumps < dnf.len()) {
         EpsilonUse::Other
-    } else if !dnf.is_empty() && dnf.iter().all(needs) {
+    } else if jumps > 0 {
         EpsilonUse::Jump
     } else {
         EpsilonUse::Letters

@@ -77,38 +77,58 @@ pub(super) struct Parser<'a> {
 /// `aps`. `ldgba-epsilon: none` says no AP is ε. Without the item an AP named `epsilon` is
 /// the marker (the convention of Mungojerrie's files).
 pub fn from_hoa(text: &str) -> Result<Automaton, HoaError> {
-    let starts = automaton_starts(&mut Lexer::new(text));
-    if let [_, (_, pos), ..] = starts[..] {
-        let n = starts.len();
-        return Err(pos.error(format!(
-            "the input holds {n} automata; choose one by its 0-based index \
-             (from_hoa_index, index=K, --index K)"
-        )));
-    }
-    // No complete automaton: parse from the start, for the error there.
-    let (offset, pos) = starts
-        .first()
-        .copied()
-        .unwrap_or((0, Pos { line: 1, column: 1 }));
-    let mut p = Parser::new(text, offset, pos);
-    p.header()?;
-    p.body()
+    read(text, None).map(|(a, _)| a)
 }
 
 /// Read the `index`-th automaton (0-based) of a stream of HOA automata.
 pub fn from_hoa_index(text: &str, index: usize) -> Result<Automaton, HoaError> {
+    read(text, Some(index)).map(|(a, _)| a)
+}
+
+/// [`from_hoa`] (`index` `None`) or [`from_hoa_index`], and whether the automaton read took an
+/// AP named `epsilon` as the marker of ε-jumps by its name alone (no `ldgba-epsilon:` item):
+/// a reading a caller may want to confirm against its model (docs/formats.md, "ε-jumps").
+pub fn from_hoa_guessing(text: &str, index: Option<usize>) -> Result<(Automaton, bool), HoaError> {
+    read(text, index)
+}
+
+fn read(text: &str, index: Option<usize>) -> Result<(Automaton, bool), HoaError> {
     let mut lex = Lexer::new(text);
     let starts = automaton_starts(&mut lex);
-    let Some(&(offset, pos)) = starts.get(index) else {
-        let end = lex.next_start().map_or(Pos { line: 1, column: 1 }, |p| p.1);
-        return Err(end.error(format!(
-            "automaton index {index} out of range: the input holds {} automata",
-            starts.len()
-        )));
+    let (offset, pos) = match index {
+        None => {
+            if let [_, (_, pos), ..] = starts[..] {
+                let n = starts.len();
+                return Err(pos.error(format!(
+                    "the input holds {n} automata; choose one by its 0-based index \
+                     (from_hoa_index, index=K, --index K)"
+                )));
+            }
+            // No complete automaton: parse from the start, for the error there.
+            starts
+                .first()
+                .copied()
+                .unwrap_or((0, Pos { line: 1, column: 1 }))
+        }
+        Some(index) => match starts.get(index) {
+            Some(&start) => start,
+            None => {
+                let end = lex.next_start().map_or(Pos { line: 1, column: 1 }, |p| p.1);
+                return Err(end.error(format!(
+                    "automaton index {index} out of range: the input holds {} automata",
+                    starts.len()
+                )));
+            }
+        },
     };
     let mut p = Parser::new(text, offset, pos);
     p.header()?;
-    p.body()
+    let aut = p.body()?;
+    let declared = p.h.aps.as_deref().unwrap_or_default();
+    let guessed = p.h.epsilon.is_none()
+        && declared.iter().any(|a| a == EPSILON_AP)
+        && !aut.aps.iter().any(|a| a == EPSILON_AP);
+    Ok((aut, guessed))
 }
 
 /// Number of automata in a HOA stream (each from `HOA:` to `--END--`; those voided by

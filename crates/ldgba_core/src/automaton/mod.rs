@@ -17,7 +17,7 @@ mod structure;
 pub use accepts::accepts_lasso;
 pub use convert::{for_product, is_product_ready, ConvertError};
 pub use dot::{guard_to_string, to_dot};
-pub use hoa_read::{from_hoa, from_hoa_index, hoa_count, HoaError};
+pub use hoa_read::{from_hoa, from_hoa_guessing, from_hoa_index, hoa_count, HoaError};
 pub use hoa_write::{to_hoa, EpsilonMode};
 pub use json::{automaton_from_json, automaton_to_json};
 pub use model::{AccCond, Automaton, Cube, Edge, Guard, State};

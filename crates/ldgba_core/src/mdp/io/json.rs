@@ -40,6 +40,8 @@ struct Doc {
 impl Mdp {
     /// Read an MDP from the JSON schema of docs/formats.md; the result is normalized and validated.
     pub fn from_json(text: &str) -> Result<Mdp, MdpError> {
+        // A byte-order mark is no JSON; editors write one.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         // serde would also take the fields as a positional array, with errors naming types.
         let start = text.len() - text.trim_start().len();
         if !matches!(text.trim_start().as_bytes().first(), None | Some(b'{')) {
@@ -316,6 +318,7 @@ mod tests {
 
     #[test]
     fn a_document_that_is_not_an_object_is_named_as_such() {
+        assert!(Mdp::from_json(&format!("\u{feff}{EXAMPLE}")).is_ok());
         for (text, line, column) in [("[1, 2]", 1, 1), ("\n  \"x\"", 2, 3), ("3", 1, 1)] {
             match Mdp::from_json(text) {
                 Err(MdpError::Json {
