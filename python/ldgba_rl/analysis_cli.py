@@ -7,13 +7,15 @@ import json
 import sys
 import threading
 import time
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Any, TextIO
 
 from ldgba_rl import exact, model_cli, models, policy_file, scenarios
 from ldgba_rl._ldgba import MDP, Automaton, StateLimitError, TranslateError, UnknownApError
+from ldgba_rl._located import located
 from ldgba_rl.scenario import Scenario
-from ldgba_rl.task import EPSILON_AP, epsilon_by_name, is_hoa_path, load_task, refuse_epsilon_label
+from ldgba_rl.task import EPSILON_AP, is_hoa_path, load_task, refuse_epsilon_label
 
 __all__ = ["Phase", "add_check", "add_evaluate", "non_negative_int"]
 
@@ -90,11 +92,10 @@ def _model(name: str, args: argparse.Namespace) -> tuple[MDP, Scenario | None, A
                                f"{models.not_a_file(path)}{hint}")
     aut = _task(args, None)
     needed = list(aut.aps)
-    # To refuse a model with that label (refuse_epsilon_label).
-    optional = [EPSILON_AP] if epsilon_by_name(args.formula, args.index) else []
     if args.hard is not None:
         needed += Automaton.from_ltl(args.hard).aps
-    return model_cli.load(path, args, build_only=needed, build_if_declared=optional), None, aut
+    # The label "epsilon" where declared: refuse_epsilon_label reads it.
+    return model_cli.load(path, args, build_only=needed, build_if_declared=[EPSILON_AP]), None, aut
 
 
 def _task(args: argparse.Namespace, scenario: Scenario | None) -> Automaton:
@@ -124,14 +125,10 @@ def _run_check(args: argparse.Namespace, out: TextIO) -> int:
     elif scenario is not None:
         index = args.index if args.index is not None else scenario.formula_index
         refuse_epsilon_label(scenario.formula, index, mdp.aps, args.model)
-    try:
+    # Converting a HOA task for the product can fail: name the file.
+    hoa = args.formula.strip() if args.formula is not None and is_hoa_path(args.formula) else None
+    with located(hoa, kinds=(TranslateError, StateLimitError)) if hoa else nullcontext():
         result = exact.check(mdp, aut, hard)
-    except (TranslateError, StateLimitError) as e:  # converting the HOA task for the product
-        if args.formula is None or not is_hoa_path(args.formula):
-            raise
-        named = type(e)(f"{args.formula.strip()}: {e}")
-        named.__dict__.update(getattr(e, "__dict__", {}))  # `limit`
-        raise named from None
     print(json.dumps(result), file=out)
     return 0
 

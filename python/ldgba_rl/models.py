@@ -19,7 +19,8 @@ from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Literal, Union
 
-from ldgba_rl._ldgba import MDP, MdpError, UnknownApError, export_mdp
+from ldgba_rl._ldgba import MDP, MdpError, export_mdp
+from ldgba_rl._located import located
 
 __all__ = [
     "EXTENSIONS",
@@ -92,11 +93,8 @@ def load_model(path: str | os.PathLike[str], format: str | None = None,
         if labels is not None:
             raise MdpError(f"{p}: a label filter applies to DRN, explicit, PRISM and JANI models")
         try:
-            return MDP.from_json(p.read_text(encoding="utf-8"))
-        except (MdpError, UnknownApError) as e:
-            named = type(e)(f"{p}: {e}")
-            named.__dict__.update(getattr(e, "__dict__", {}))  # UnknownApError's `ap`, `aps`
-            raise named from None
+            with located(str(p)):
+                return MDP.from_json(p.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError) as e:
             raise MdpError(f"cannot read {str(p)!r}: {getattr(e, 'strerror', None) or e}") from None
     label_list = list(labels) if labels is not None else None

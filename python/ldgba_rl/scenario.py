@@ -27,6 +27,7 @@ from ldgba_rl._ldgba import (
     check_params,
     param_specs,
 )
+from ldgba_rl._located import located
 from ldgba_rl.task import is_hoa_path, load_task, refuse_epsilon_label
 from ldgba_rl.training import TrainResult, train
 
@@ -434,17 +435,6 @@ def _inline_json(mdp: dict[str, Any], source: str, base: Path | None, fail: Any)
     return mdp
 
 
-class _located:
-    """Prefix the message of an LdgbaError raised inside with `where`, keeping its type and
-    attributes (a ParseError keeps its offset)."""
-
-    def __init__(self, where: str) -> None:
-        self.where = where
-
-    def __enter__(self) -> None:
-        return None
-
-    def __exit__(self, tp: Any, exc: BaseException | None, tb: Any) -> bool:
-        if isinstance(exc, LdgbaError) and not isinstance(exc, ScenarioError) and exc.args:
-            exc.args = (f"{self.where}: {exc.args[0]}", *exc.args[1:])
-        return False
+def _located(where: str) -> located:
+    """:func:`located` for a scenario's tables (a ``ScenarioError`` already names them)."""
+    return located(where, unless=(ScenarioError,))

@@ -100,12 +100,7 @@ impl Parser<'_> {
             settle_epsilon(eps, &raw)
         };
         if eps.is_none() && file_aps.len() > super::hoa_read::MAX_APS {
-            let pos = self.h.ap_pos.unwrap_or(end);
-            let msg = format!(
-                "more than {} APs are not supported",
-                super::hoa_read::MAX_APS
-            );
-            return Err(pos.error(msg));
+            return Err(self.too_many_aps(end));
         }
         let marked = lower_edges(&ctx, eps, raw, &mut defs);
         let n = match ctx.declared {
@@ -261,9 +256,9 @@ impl Parser<'_> {
 /// cubes. Otherwise it is an ordinary AP (docs/formats.md, "ε-jumps").
 fn settle_epsilon(eps: Option<u32>, raw: &[RawEdge]) -> Option<u32> {
     let e = eps?;
+    let bit = 1u128 << (e & 127);
     let (mut jumps, mut letters) = (false, false);
     for r in raw.iter().filter(|r| !r.label.is_empty()) {
-        let bit = 1u128 << (e & 127);
         if !r.explicit && r.label.iter().any(|c| c.care & bit != 0) {
             // A state label or an implicit label naming it: an ordinary AP's letters.
             return None;

@@ -77,22 +77,18 @@ pub(super) struct Parser<'a> {
 /// `aps`. `ldgba-epsilon: none` says no AP is ε. Without the item an AP named `epsilon` is
 /// the marker (the convention of Mungojerrie's files).
 pub fn from_hoa(text: &str) -> Result<Automaton, HoaError> {
-    read(text, None).map(|(a, _)| a)
+    from_hoa_guessing(text, None).map(|(a, _)| a)
 }
 
 /// Read the `index`-th automaton (0-based) of a stream of HOA automata.
 pub fn from_hoa_index(text: &str, index: usize) -> Result<Automaton, HoaError> {
-    read(text, Some(index)).map(|(a, _)| a)
+    from_hoa_guessing(text, Some(index)).map(|(a, _)| a)
 }
 
 /// [`from_hoa`] (`index` `None`) or [`from_hoa_index`], and whether the automaton read took an
 /// AP named `epsilon` as the marker of ε-jumps by its name alone (no `ldgba-epsilon:` item):
 /// a reading a caller may want to confirm against its model (docs/formats.md, "ε-jumps").
 pub fn from_hoa_guessing(text: &str, index: Option<usize>) -> Result<(Automaton, bool), HoaError> {
-    read(text, index)
-}
-
-fn read(text: &str, index: Option<usize>) -> Result<(Automaton, bool), HoaError> {
     let mut lex = Lexer::new(text);
     let starts = automaton_starts(&mut lex);
     let (offset, pos) = match index {
@@ -261,8 +257,7 @@ impl<'a> Parser<'a> {
         let n_aps = self.h.aps.get_or_insert_with(Vec::new).len();
         let ordinary = n_aps - usize::from(self.epsilon_ap()?.is_some());
         if ordinary > MAX_APS {
-            let pos = self.h.ap_pos.unwrap_or(body);
-            return Err(pos.error(format!("more than {MAX_APS} APs are not supported")));
+            return Err(self.too_many_aps(body));
         }
         if let Some(&(i, pos)) = self.h.pending_aps.iter().find(|p| p.0 as usize >= n_aps) {
             return Err(pos.error(format!("AP index {i} out of range ({n_aps} APs declared)")));
@@ -273,6 +268,12 @@ impl<'a> Parser<'a> {
             }
         }
         Ok(())
+    }
+
+    /// The error of more than [`MAX_APS`] ordinary APs, at `AP:` (else at `fallback`).
+    pub(super) fn too_many_aps(&self, fallback: Pos) -> HoaError {
+        let pos = self.h.ap_pos.unwrap_or(fallback);
+        pos.error(format!("more than {MAX_APS} APs are not supported"))
     }
 
     fn header_item(&mut self, name: &str, pos: Pos) -> Result<(), HoaError> {
