@@ -269,3 +269,65 @@ fn violation_cost_is_the_hamming_distance_to_the_guard() {
         assert!(checked > 0);
     }
 }
+
+/// Start state 0 with a move into a trap (label obs) and a move to the goal; both end states
+/// loop.
+fn trap_or_goal() -> Mdp {
+    let go = |action: u32, next: u32| Choice {
+        action,
+        transitions: vec![Transition { next, prob: 1.0 }],
+    };
+    Mdp {
+        aps: vec!["obs".into(), "goal".into()],
+        state_names: vec!["start".into(), "trap".into(), "goal".into()],
+        action_names: vec!["risky".into(), "safe".into(), "stay".into()],
+        choices: vec![vec![go(0, 1), go(1, 2)], vec![go(2, 1)], vec![go(2, 2)]],
+        labels: vec![vec![(0, 1.0)], vec![(0b01, 1.0)], vec![(0b10, 1.0)]],
+        initial: 0,
+    }
+}
+
+#[test]
+fn an_action_into_the_standard_sink_loses_its_tie() {
+    // Greedy only, Q = 0: with the sink worth exactly 0, a run whose first tie-break at the
+    // start picks "risky" repeats it in every episode and never reaches the goal.
+    let aut = translate("!obs U goal", &TranslateOptions::default()).unwrap();
+    let reward = RewardConfig {
+        mode: ldgba_core::product::RewardMode::MultiDiscount,
+        ..RewardConfig::default()
+    };
+    let p = Arc::new(
+        Product::new(
+            &trap_or_goal(),
+            &aut,
+            ProductMode::Standard,
+            reward,
+            DEFAULT_MAX_PAIRS,
+        )
+        .unwrap(),
+    );
+    let mut first_in_sink = 0;
+    for seed in 0..32 {
+        let cfg = TrainConfig {
+            episodes: 3,
+            horizon: 5,
+            seed,
+            exploration: ldgba_core::learn::Exploration::Constant(0.0),
+            learning_rate: ldgba_core::learn::LearningRate::Constant(0.1),
+            random_start: false,
+            counterfactual: false,
+            q_init: 0.0,
+            ..TrainConfig::default()
+        };
+        let mut t = Trainer::new(p.clone(), cfg).unwrap();
+        t.run(u64::MAX);
+        let accepting = &t.stats().accepting;
+        first_in_sink += usize::from(accepting[0] == 0);
+        assert!(
+            accepting[1..].iter().all(|&a| a > 0),
+            "seed {seed}: {accepting:?}"
+        );
+    }
+    // Some runs did start with the bad tie-break (else the test could not fail).
+    assert!(first_in_sink > 0);
+}

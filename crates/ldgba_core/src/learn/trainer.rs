@@ -134,6 +134,14 @@ pub struct Trainer {
     stats: EpisodeStats,
 }
 
+/// The value of the standard product's rejecting sink: a hair below 0, so that an action
+/// seen to end the run there loses its tie with the untried actions of its row (all 0 with
+/// Q = 0). At exactly 0 the cached greedy action of such a row kept leading into the sink, and
+/// the runs on Mungojerrie's frozen lake ended in the first holes (docs/performance.md,
+/// "A sink worth a hair less than nothing"). The bias, at most 1e-9 in any value, is far below
+/// any difference a learned policy is judged by.
+pub(crate) const SINK_VALUE: f64 = -1e-9;
+
 impl Trainer {
     /// A fresh run with Q = 0.
     pub fn new(product: Arc<Product>, cfg: TrainConfig) -> Result<Trainer, String> {
@@ -157,11 +165,14 @@ impl Trainer {
                 }
             })
             .collect();
-        // A state without (allowed) actions has value 0 whatever Q starts at.
+        // A state without actions has value 0 whatever Q starts at; the standard product's
+        // sink a hair less (see SINK_VALUE).
         let vmax: Vec<f64> = (0..product.num_states())
             .map(|x| {
-                if product.row(x).1 == 0 || (standard && product.is_sink(x)) {
+                if product.row(x).1 == 0 {
                     0.0
+                } else if standard && product.is_sink(x) {
+                    SINK_VALUE
                 } else {
                     cfg.q_init
                 }
@@ -315,7 +326,7 @@ impl Trainer {
             };
             let mv = p.transition(sl, q, fr, u, &mut rng);
             let (x2, off2, len2) = p.locate(mv.sl, mv.q, mv.frontier);
-            // Sinks are never updated, so their cached value stays 0.
+            // Sinks are never updated: their cached value stays SINK_VALUE (0 at a dead end).
             let next_value = self.vmax[x2 as usize];
             let step = Update {
                 x,
