@@ -149,6 +149,12 @@ pub struct Product {
     /// Zero-cost moves of automaton state q under letter l, at `free_start[q * n_letters + l]`.
     pub(crate) free_start: Vec<u32>,
     pub(crate) free_moves: Vec<u32>,
+    /// Standard mode only (else empty): the allowed actions of each `(sl, q)` block, at
+    /// `allowed_start[b]..allowed_start[b + 1]` of `allowed`. The standard learner reads them
+    /// at every step; derived from `free_start`/`free_moves`, they took a fifth of a
+    /// frozen-lake run's time (docs/performance.md, "The allowed actions as a table").
+    pub(crate) allowed_start: Vec<u32>,
+    pub(crate) allowed: Vec<u32>,
     pub(crate) n_letters: u32,
     /// Monitor states of the hard task (1 without one); a product's `sl` index is
     /// `(state-label pair) · n_h + monitor state`.
@@ -346,6 +352,8 @@ impl Product {
             block_len: layout.block_len,
             free_start: moves.free_start,
             free_moves: moves.free_moves,
+            allowed_start: Vec::new(),
+            allowed: Vec::new(),
             n_letters: labels.letters.len() as u32,
             n_h,
             hard_next,
@@ -353,6 +361,9 @@ impl Product {
             automaton: aut.clone(),
             mdp: keep(),
         };
+        if mode == ProductMode::Standard {
+            product.tabulate_allowed();
+        }
         if let Some(spec) = hard {
             product.set_hard(spec)?;
         }

@@ -1,6 +1,7 @@
 //! Relaxed and standard products of a labeled MDP with an LDGBA (docs/learning.md, §6).
 
 mod acceptance;
+mod allowed;
 mod build;
 mod config;
 mod frontier;
@@ -10,6 +11,7 @@ mod stages;
 mod step;
 
 pub use acceptance::{ProductAcceptance, MAX_FRONTIER_SETS};
+pub use allowed::FreeActions;
 pub use build::{
     HardSpec, Product, ProductError, StateParts, Step, CONVERT_MAX_STATES, DEFAULT_MAX_PAIRS,
 };

@@ -1,5 +1,6 @@
 //! Numbering, action decoding and sampled steps of the compiled product.
 
+use super::allowed::FreeActions;
 use super::build::{Product, StateParts, Step, DEAD};
 use super::config::ProductMode;
 use rand::Rng;
@@ -351,6 +352,14 @@ impl Product {
     /// Number of zero-cost actions of `(sl, q)` (the allowed actions of the standard product).
     #[inline]
     pub fn free_count(&self, sl: u32, q: u32) -> u32 {
+        if let Some(&[start, end, ..]) = self.allowed_start.get(self.block(sl, q)..) {
+            return end - start;
+        }
+        self.free_count_by_shape(sl, q)
+    }
+
+    /// [`Product::free_count`] from the automaton's zero-cost moves.
+    pub(super) fn free_count_by_shape(&self, sl: u32, q: u32) -> u32 {
         if self.is_dead_sl(sl) {
             return self.block_len[(sl * self.n_q + q) as usize];
         }
@@ -371,14 +380,38 @@ impl Product {
     /// The allowed actions of state `x` of the standard product (its zero-cost ones), in
     /// increasing order: what a greedy scan visits instead of testing every row entry.
     #[inline]
-    pub fn free_actions(&self, x: u32) -> impl Iterator<Item = u32> + '_ {
+    pub fn free_actions(&self, x: u32) -> FreeActions<'_> {
+        if !self.allowed_start.is_empty() {
+            let b = (x / self.n_t) as usize;
+            let (start, end) = (self.allowed_start[b], self.allowed_start[b + 1]);
+            return FreeActions::Table(self.allowed[start as usize..end as usize].iter());
+        }
         let (sl, q, _) = self.decode_raw(x);
-        (0..self.free_count(sl, q)).map(move |r| self.free_action(sl, q, r))
+        FreeActions::Shape {
+            p: self,
+            sl,
+            q,
+            r: 0..self.free_count_by_shape(sl, q),
+        }
+    }
+
+    /// The block of `(sl, q)`: its index into `block_len`.
+    #[inline]
+    fn block(&self, sl: u32, q: u32) -> usize {
+        (sl * self.n_q + q) as usize
     }
 
     /// The `r`-th zero-cost action of `(sl, q)`, `r < free_count(sl, q)`.
     #[inline]
     pub fn free_action(&self, sl: u32, q: u32, r: u32) -> u32 {
+        if let Some(&start) = self.allowed_start.get(self.block(sl, q)) {
+            return self.allowed[(start + r) as usize];
+        }
+        self.free_action_by_shape(sl, q, r)
+    }
+
+    /// [`Product::free_action`] from the automaton's zero-cost moves.
+    pub(super) fn free_action_by_shape(&self, sl: u32, q: u32, r: u32) -> u32 {
         if self.is_dead_sl(sl) {
             return r;
         }
