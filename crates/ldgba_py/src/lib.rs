@@ -20,6 +20,13 @@ mod word;
 
 use pyo3::prelude::*;
 
+/// The extension's allocator. The core builds models, products and analyses out of millions
+/// of small vectors; with mimalloc reading a 1.9·10⁶-state DRN file and checking `FG stop`
+/// took 5.3–5.9 s instead of 7.8–8.1 s, and peak RSS fell by 100 MB (docs/performance.md,
+/// "mimalloc"). The training loop allocates nothing and is not affected.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The `ldgba_rl._ldgba` extension module.
 #[pymodule]
 fn _ldgba(m: &Bound<'_, PyModule>) -> PyResult<()> {
