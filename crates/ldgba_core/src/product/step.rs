@@ -327,7 +327,7 @@ impl Product {
     /// Product state number, Q-row offset and row length of `(sl, q, frontier)`.
     #[inline]
     pub fn locate(&self, sl: u32, q: u32, frontier: u64) -> (u32, usize, u32) {
-        let block = (sl * self.n_q + q) as usize;
+        let block = self.block(sl, q);
         let len = self.block_len[block];
         let t = self.t_index(frontier);
         let x = block as u32 * self.n_t + t;
@@ -361,7 +361,7 @@ impl Product {
     /// [`Product::free_count`] from the automaton's zero-cost moves.
     pub(super) fn free_count_by_shape(&self, sl: u32, q: u32) -> u32 {
         if self.is_dead_sl(sl) {
-            return self.block_len[(sl * self.n_q + q) as usize];
+            return self.block_len[self.block(sl, q)];
         }
         let (na, nf, ne) = self.free_shape(sl, q);
         na * nf + ne
