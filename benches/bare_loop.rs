@@ -55,8 +55,8 @@ impl Bare {
         let mdp = &product.mdp;
         let (mut act_start, mut succ_start) = (vec![0u32], vec![0u32]);
         let (mut succ_state, mut succ_cum) = (Vec::new(), Vec::new());
-        for choices in &mdp.choices {
-            for c in choices {
+        for s in 0..mdp.num_states() {
+            for c in mdp.choices(s) {
                 succ_state.extend(c.transitions.iter().map(|t| t.next));
                 cumulative(&mut succ_cum, c.transitions.iter().map(|t| t.prob));
                 succ_start.push(succ_state.len() as u32);
@@ -64,7 +64,7 @@ impl Bare {
             act_start.push(succ_start.len() as u32 - 1);
         }
         let (mut lab_start, mut lab_cum) = (vec![0u32], Vec::new());
-        for dist in &mdp.labels {
+        for dist in (0..mdp.num_states()).map(|s| mdp.labels(s)) {
             if dist.is_empty() {
                 lab_cum.push(f64::INFINITY);
             } else {

@@ -31,12 +31,12 @@ fn mdp(aps: &[&str], rows: Vec<Vec<(u32, Vec<Transition>)>>, labels: Vec<Vec<(u6
         .map(|(a, _)| *a + 1)
         .max()
         .unwrap_or(1);
-    Mdp {
-        aps: aps.iter().map(|s| s.to_string()).collect(),
-        state_names: (0..rows.len()).map(|i| format!("s{i}")).collect(),
-        action_names: (0..n_actions).map(|i| format!("a{i}")).collect(),
-        choices: rows
-            .into_iter()
+    let n = rows.len();
+    Mdp::new(
+        aps.iter().map(|s| s.to_string()).collect(),
+        (0..n).map(|i| format!("s{i}")).collect(),
+        (0..n_actions).map(|i| format!("a{i}")).collect(),
+        rows.into_iter()
             .map(|r| {
                 r.into_iter()
                     .map(|(action, transitions)| Choice {
@@ -47,12 +47,12 @@ fn mdp(aps: &[&str], rows: Vec<Vec<(u32, Vec<Transition>)>>, labels: Vec<Vec<(u6
             })
             .collect(),
         // An empty distribution stands for the empty label.
-        labels: labels
+        labels
             .into_iter()
             .map(|l| if l.is_empty() { vec![(0, 1.0)] } else { l })
             .collect(),
-        initial: 0,
-    }
+        0,
+    )
 }
 
 fn product(m: &Mdp, a: &Automaton, mode: ProductMode, reward: RewardConfig) -> Arc<Product> {

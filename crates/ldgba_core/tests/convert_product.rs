@@ -86,14 +86,14 @@ fn random_mdp(rng: &mut Pcg64) -> Mdp {
             }
         })
         .collect();
-    Mdp {
-        aps: vec!["p".into(), "q".into()],
-        state_names: (0..n).map(|i| format!("s{i}")).collect(),
-        action_names: vec!["a0".into(), "a1".into()],
+    Mdp::new(
+        vec!["p".into(), "q".into()],
+        (0..n).map(|i| format!("s{i}")).collect(),
+        vec!["a0".into(), "a1".into()],
         choices,
         labels,
-        initial: 0,
-    }
+        0,
+    )
 }
 
 #[test]
@@ -134,11 +134,11 @@ fn committing_nba_needs_the_conversion() {
     // Limit-deterministic by structure, but its letter nondeterminism is a commitment.
     assert!(is_limit_deterministic(&nba) && !is_product_ready(&nba));
     let one = |next| vec![Transition { next, prob: 1.0 }];
-    let m = Mdp {
-        aps: vec!["p".into()],
-        state_names: vec!["coin".into(), "only p".into(), "only !p".into()],
-        action_names: vec!["go".into()],
-        choices: vec![
+    let m = Mdp::new(
+        vec!["p".into()],
+        vec!["coin".into(), "only p".into(), "only !p".into()],
+        vec!["go".into()],
+        vec![
             vec![Choice {
                 action: 0,
                 transitions: vec![
@@ -155,9 +155,9 @@ fn committing_nba_needs_the_conversion() {
                 transitions: one(2),
             }],
         ],
-        labels: vec![vec![(0, 1.0)], vec![(1, 1.0)], vec![(0, 1.0)]],
-        initial: 0,
-    };
+        vec![vec![(0, 1.0)], vec![(1, 1.0)], vec![(0, 1.0)]],
+        0,
+    );
     let converted = feasibility(&m, &for_product(&nba, 1000).unwrap()).unwrap();
     assert!(
         (converted.max_p_phi - 1.0).abs() < 1e-6,

@@ -23,17 +23,17 @@ const SEED: u64 = 0x4A2D_5AFE;
 
 /// One state showing every letter over a, b, c, d: the monitor then sees the whole alphabet.
 fn all_letters() -> Mdp {
-    Mdp {
-        aps: AP_NAMES.iter().map(|s| s.to_string()).collect(),
-        state_names: vec!["s".into()],
-        action_names: vec!["stay".into()],
-        choices: vec![vec![Choice {
+    Mdp::new(
+        AP_NAMES.iter().map(|s| s.to_string()).collect(),
+        vec!["s".into()],
+        vec!["stay".into()],
+        vec![vec![Choice {
             action: 0,
             transitions: vec![Transition { next: 0, prob: 1.0 }],
         }]],
-        labels: vec![(0..16u64).map(|l| (l, 1.0 / 16.0)).collect()],
-        initial: 0,
-    }
+        vec![(0..16u64).map(|l| (l, 1.0 / 16.0)).collect()],
+        0,
+    )
 }
 
 /// A random formula of the syntactic safety fragment (literals, ∧, ∨, X, G, R, W).
@@ -119,7 +119,7 @@ fn liveness_and_unsatisfiable_tasks_are_refused() {
     // Safety over the labels the model can show, though not over all words: the MDP never
     // shows b, so "G !a | F b" is "G !a" there.
     let mut only_a = all_letters();
-    only_a.labels = vec![vec![(0, 0.5), (1, 0.5)]];
+    only_a.set_labels(vec![vec![(0, 0.5), (1, 0.5)]]);
     let opts = TranslateOptions::default();
     let aut = translate("G !a | F b", &opts).unwrap();
     let neg = translate("!(G !a | F b)", &opts).unwrap();
@@ -156,14 +156,14 @@ fn corridor(risk: f64) -> Mdp {
     if risk > 0.0 {
         one.push((1, risk));
     }
-    Mdp {
-        aps: vec!["obs".into(), "goal".into()],
-        state_names: vec!["s0".into(), "s1".into(), "s2".into()],
-        action_names: vec!["go".into(), "stay".into()],
-        choices: (0..3).map(|s| vec![go(s), stay(s)]).collect(),
-        labels: vec![vec![(0, 1.0)], one, vec![(2, 1.0)]],
-        initial: 0,
-    }
+    Mdp::new(
+        vec!["obs".into(), "goal".into()],
+        vec!["s0".into(), "s1".into(), "s2".into()],
+        vec!["go".into(), "stay".into()],
+        (0..3).map(|s| vec![go(s), stay(s)]).collect(),
+        vec![vec![(0, 1.0)], one, vec![(2, 1.0)]],
+        0,
+    )
 }
 
 fn hard_product(mdp: &Mdp, soft: &str, hard: &str, penalty: Option<f64>) -> Product {
@@ -322,11 +322,11 @@ fn the_default_penalty_makes_the_sink_worse_than_any_violation() {
         action: 0,
         transitions: vec![Transition { next: s, prob: 1.0 }],
     };
-    let mdp = Mdp {
-        aps: vec!["obs".into(), "goal".into()],
-        state_names: vec!["s0".into(), "s1".into()],
-        action_names: vec!["stay".into(), "jump".into()],
-        choices: vec![
+    let mdp = Mdp::new(
+        vec!["obs".into(), "goal".into()],
+        vec!["s0".into(), "s1".into()],
+        vec!["stay".into(), "jump".into()],
+        vec![
             vec![
                 stay(0),
                 Choice {
@@ -336,9 +336,9 @@ fn the_default_penalty_makes_the_sink_worse_than_any_violation() {
             ],
             vec![stay(1)],
         ],
-        labels: vec![vec![(0, 1.0)], vec![(1, 1.0)]],
-        initial: 0,
-    };
+        vec![vec![(0, 1.0)], vec![(1, 1.0)]],
+        0,
+    );
     for reward in [RewardConfig::default(), RewardConfig::paper(8.0)] {
         let opts = TranslateOptions::default();
         let aut = translate("G goal", &opts).unwrap();

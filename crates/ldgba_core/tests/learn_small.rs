@@ -43,14 +43,14 @@ fn corridor(n: usize, risk: f64) -> Mdp {
             vec![(0, 1.0)]
         });
     }
-    Mdp {
-        aps: vec!["b1".into(), "b2".into(), "obs".into()],
-        state_names: (0..n).map(|i| format!("c{i}")).collect(),
-        action_names: vec!["left".into(), "right".into(), "stay".into()],
+    Mdp::new(
+        vec!["b1".into(), "b2".into(), "obs".into()],
+        (0..n).map(|i| format!("c{i}")).collect(),
+        vec!["left".into(), "right".into(), "stay".into()],
         choices,
         labels,
-        initial: 0,
-    }
+        0,
+    )
 }
 
 #[test]
@@ -210,17 +210,17 @@ fn policy_files_round_trip_and_reject_other_versions() {
 fn violation_cost_is_the_hamming_distance_to_the_guard() {
     // A one-state MDP whose label cycles through all 8 letters over (b1, b2, obs).
     let labels: Vec<(u64, f64)> = (0..8u64).map(|l| (l, 1.0 / 8.0)).collect();
-    let mdp = Mdp {
-        aps: vec!["b1".into(), "b2".into(), "obs".into()],
-        state_names: vec!["s".into()],
-        action_names: vec!["stay".into()],
-        choices: vec![vec![Choice {
+    let mdp = Mdp::new(
+        vec!["b1".into(), "b2".into(), "obs".into()],
+        vec!["s".into()],
+        vec!["stay".into()],
+        vec![vec![Choice {
             action: 0,
             transitions: vec![Transition { next: 0, prob: 1.0 }],
         }]],
-        labels: vec![labels],
-        initial: 0,
-    };
+        vec![labels],
+        0,
+    );
     for f in [
         "G((b1 & !obs) | (b2 & obs)) & GF b1",
         "GF (b1 & b2 & !obs) & G(b1 -> X !b2)",
@@ -251,7 +251,7 @@ fn violation_cost_is_the_hamming_distance_to_the_guard() {
         let mut checked = 0;
         for x in 0..p.num_states() {
             let parts = p.decode(x);
-            let label = to_letter(mdp.labels[0][parts.label as usize].0);
+            let label = to_letter(mdp.labels(0)[parts.label as usize].0);
             let (_, len) = p.row(x);
             for u in 0..len as u32 {
                 if let ldgba_core::product::ActionKind::Move { edge, .. } = p.action_kind(x, u) {
@@ -277,14 +277,14 @@ fn trap_or_goal() -> Mdp {
         action,
         transitions: vec![Transition { next, prob: 1.0 }],
     };
-    Mdp {
-        aps: vec!["obs".into(), "goal".into()],
-        state_names: vec!["start".into(), "trap".into(), "goal".into()],
-        action_names: vec!["risky".into(), "safe".into(), "stay".into()],
-        choices: vec![vec![go(0, 1), go(1, 2)], vec![go(2, 1)], vec![go(2, 2)]],
-        labels: vec![vec![(0, 1.0)], vec![(0b01, 1.0)], vec![(0b10, 1.0)]],
-        initial: 0,
-    }
+    Mdp::new(
+        vec!["obs".into(), "goal".into()],
+        vec!["start".into(), "trap".into(), "goal".into()],
+        vec!["risky".into(), "safe".into(), "stay".into()],
+        vec![vec![go(0, 1), go(1, 2)], vec![go(2, 1)], vec![go(2, 2)]],
+        vec![vec![(0, 1.0)], vec![(0b01, 1.0)], vec![(0b10, 1.0)]],
+        0,
+    )
 }
 
 #[test]

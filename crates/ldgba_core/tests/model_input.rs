@@ -99,7 +99,7 @@ fn reads_storm_mdp() {
     assert_eq!(m.aps, ["init", "mid", "goal"]);
     assert_eq!(m.action_names, ["go", "back", "c1"]);
     assert_eq!(m.initial, 0);
-    assert_eq!(m.labels[1], vec![(0b010, 1.0)]);
+    assert_eq!(m.labels(1), [(0b010, 1.0)]);
     assert_eq!(
         m.choice(2, "c1").unwrap().transitions,
         vec![Transition { next: 2, prob: 1.0 }]
@@ -111,7 +111,7 @@ fn reads_storm_mdp() {
 #[test]
 fn reads_storm_dtmc_as_one_action_per_state() {
     let m = Mdp::from_drn(STORM_DTMC).unwrap();
-    assert!(m.choices.iter().all(|c| c.len() == 1));
+    assert!((0..m.num_states()).all(|s| m.choices(s).len() == 1));
     assert_eq!(m.action_names, ["c0"]);
     assert!((max_p(&m, "F ab") - 0.3).abs() < 1e-9);
     // Transitions right under the state line are the DTMC's one choice too.
@@ -167,11 +167,9 @@ fn unlabeled_choices_are_named_by_their_index_where_first_used() {
                 \taction __NOLABEL__\n\t\t2 : 1\nstate 2\n\taction __NOLABEL__\n\t\t2 : 1\n";
     let m = Mdp::from_drn(text).unwrap();
     assert_eq!(m.action_names, ["c0", "c0#1", "c1", "c1#1", "c2"]);
-    let names: Vec<Vec<&str>> = m
-        .choices
-        .iter()
-        .map(|cs| {
-            cs.iter()
+    let names: Vec<Vec<&str>> = (0..m.num_states())
+        .map(|s| {
+            m.choices(s)
                 .map(|c| m.action_names[c.action as usize].as_str())
                 .collect()
         })
@@ -307,7 +305,7 @@ fn reads_prism_explicit_files() {
     assert_eq!(m.aps, ["init", "deadlock", "heads", "tails", "end"]);
     assert_eq!(m.action_names, ["a", "c", "b"]);
     assert_eq!(m.state_names, ["s=0", "s=1", "s=2", "s=3"]);
-    assert_eq!(m.choices[1].len(), 2);
+    assert_eq!(m.choices(1).len(), 2);
     assert!((max_p(&m, "F heads") - 0.5).abs() < 1e-9);
     assert!((max_p(&m, "F end") - 1.0).abs() < 1e-9);
     let unlabeled: String = TRA
@@ -326,6 +324,10 @@ fn reads_prism_explicit_files() {
     )
     .unwrap();
     assert!((max_p(&dtmc, "F x") - 0.25).abs() < 1e-9);
+    // A line may add to an earlier choice of the state being read: the same model.
+    let interleaved = TRA.replace("1 0 3 0.5 c\n1 1 0 0.7 b\n", "1 1 0 0.7 b\n1 0 3 0.5 c\n");
+    assert_ne!(interleaved, TRA);
+    assert_eq!(Mdp::from_explicit(&interleaved, LAB, Some(STA)).unwrap(), m);
 }
 
 #[test]
@@ -348,6 +350,15 @@ fn explicit_errors_name_the_file_kind() {
     );
     let e = Mdp::from_explicit("10000000 1 1\n9999999 0 0 1\n", LAB, None).unwrap_err();
     assert!(syntax(e).3.contains("state 0 has no transition line"));
+    // A source state after a later one is refused (it cannot be added to any more).
+    let back = TRA.replace(
+        "2 0 2 1 a\n3 0 3 1 a\n",
+        "2 0 2 1 a\n3 0 3 1 a\n1 1 1 0.0 b\n",
+    );
+    let e = Mdp::from_explicit(&back.replace("4 5 7", "4 5 8"), LAB, None).unwrap_err();
+    let (_, line, _, message) = syntax(e);
+    assert_eq!(line, 10, "{message}");
+    assert!(message.contains("state 1 comes after state 3"), "{message}");
     let e = Mdp::from_explicit(&TRA.replace("(MDP)", "(CTMC)"), LAB, None).unwrap_err();
     assert!(matches!(e, MdpError::Unsupported { .. }), "{e}");
 }

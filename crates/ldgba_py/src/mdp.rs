@@ -407,7 +407,7 @@ impl PyMdp {
     fn labels(&self, state: i64) -> PyResult<Vec<(Vec<String>, f64)>> {
         let s = self.state(state)?;
         let aps = &self.inner.aps;
-        let dist = self.inner.labels.get(s).map(Vec::as_slice).unwrap_or(&[]);
+        let dist = self.inner.labels(s);
         Ok(dist
             .iter()
             .map(|&(label, p)| {
@@ -423,9 +423,9 @@ impl PyMdp {
     /// Names of the actions enabled in a state, in their order.
     fn actions(&self, state: i64) -> PyResult<Vec<String>> {
         let s = self.state(state)?;
-        let choices = self.inner.choices.get(s).map(Vec::as_slice).unwrap_or(&[]);
-        Ok(choices
-            .iter()
+        Ok(self
+            .inner
+            .choices(s)
             .map(|c| self.inner.action_display(c.action))
             .collect())
     }

@@ -424,11 +424,11 @@ mod tests {
     fn two_state_mdp() -> Mdp {
         use crate::mdp::{Choice, Transition};
         // State 0 (label a) with "go" to 1 with 0.5, else stay; state 1 has labels {} / {a}.
-        Mdp {
-            aps: vec!["a".into()],
-            state_names: vec!["s0".into(), "s1".into()],
-            action_names: vec!["go".into()],
-            choices: vec![
+        Mdp::new(
+            vec!["a".into()],
+            vec!["s0".into(), "s1".into()],
+            vec!["go".into()],
+            vec![
                 vec![Choice {
                     action: 0,
                     transitions: vec![
@@ -441,9 +441,9 @@ mod tests {
                     transitions: vec![Transition { next: 1, prob: 1.0 }],
                 }],
             ],
-            labels: vec![vec![(1, 1.0)], vec![(0, 0.25), (1, 0.75)]],
-            initial: 0,
-        }
+            vec![vec![(1, 1.0)], vec![(0, 0.25), (1, 0.75)]],
+            0,
+        )
     }
 
     #[test]

@@ -146,11 +146,11 @@ mod tests {
     use crate::mdp::{Choice, Transition};
 
     fn mdp() -> Mdp {
-        Mdp {
-            aps: vec!["b1".into(), "door open".into()],
-            state_names: vec!["s0".into(), "s1".into()],
-            action_names: vec!["go".into(), "max".into()],
-            choices: vec![
+        Mdp::new(
+            vec!["b1".into(), "door open".into()],
+            vec!["s0".into(), "s1".into()],
+            vec!["go".into(), "max".into()],
+            vec![
                 vec![Choice {
                     action: 0,
                     transitions: vec![
@@ -163,9 +163,9 @@ mod tests {
                     transitions: vec![Transition { next: 0, prob: 1.0 }],
                 }],
             ],
-            labels: vec![vec![(0, 1.0)], vec![(1, 0.25), (3, 0.75)]],
-            initial: 0,
-        }
+            vec![vec![(0, 1.0)], vec![(1, 0.25), (3, 0.75)]],
+            0,
+        )
     }
 
     #[test]

@@ -346,14 +346,14 @@ mod tests {
         if free {
             o.push(to(&[(1, 1.0)], 1));
         }
-        Mdp {
-            aps: vec!["a".into()],
-            state_names: vec!["a".into(), "o".into()],
-            action_names: vec!["go".into(), "stay".into()],
-            choices: vec![vec![to(&[(0, 0.5), (1, 0.5)], 0)], o],
-            labels: vec![vec![(1, 1.0)], vec![(0, 1.0)]],
-            initial: 0,
-        }
+        Mdp::new(
+            vec!["a".into()],
+            vec!["a".into(), "o".into()],
+            vec!["go".into(), "stay".into()],
+            vec![vec![to(&[(0, 0.5), (1, 0.5)], 0)], o],
+            vec![vec![(1, 1.0)], vec![(0, 1.0)]],
+            0,
+        )
     }
 
     fn product(mdp: &Mdp, f: &str) -> Arc<Product> {
@@ -396,7 +396,7 @@ mod tests {
         // `GF a` where nothing is labelled a, and `o` is free to stay. Staying is free but never
         // accepts; faking `a` ever more rarely accepts at a rate tending to 0.
         let mut mdp = bounce(true);
-        mdp.labels = vec![vec![(0, 1.0)], vec![(0, 1.0)]];
+        mdp.set_labels(vec![vec![(0, 1.0)], vec![(0, 1.0)]]);
         let p = product(&mdp, "GF a");
         let lv = least_violation(&p, &LeastViolationOptions::default()).unwrap();
         assert!((lv.p_accept - 1.0).abs() < 1e-9, "{lv:?}");

@@ -225,14 +225,14 @@ mod tests {
             action: 1,
             transitions: vec![Transition { next: s, prob: 1.0 }],
         };
-        let mdp = Mdp {
-            aps: vec!["a".into()],
-            state_names: vec!["o".into(), "a".into()],
-            action_names: vec!["go".into(), "stay".into()],
-            choices: vec![vec![ch(1), stay(0)], vec![ch(0), stay(1)]],
-            labels: vec![vec![(0, 1.0)], vec![(1, 1.0)]],
-            initial: 0,
-        };
+        let mdp = Mdp::new(
+            vec!["a".into()],
+            vec!["o".into(), "a".into()],
+            vec!["go".into(), "stay".into()],
+            vec![vec![ch(1), stay(0)], vec![ch(0), stay(1)]],
+            vec![vec![(0, 1.0)], vec![(1, 1.0)]],
+            0,
+        );
         let aut = translate("GF a", &TranslateOptions::default()).unwrap();
         let p = Arc::new(
             Product::new(

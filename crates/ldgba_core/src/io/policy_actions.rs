@@ -51,14 +51,14 @@ mod tests {
                 prob: 1.0,
             }],
         };
-        let mdp = Mdp {
-            aps: vec!["a".into()],
-            state_names: vec!["o".into(), "a".into()],
-            action_names: vec!["go".into()],
-            choices: vec![vec![go(1)], vec![go(0)]],
-            labels: vec![vec![(0, 1.0)], vec![(1, 1.0)]],
-            initial: 0,
-        };
+        let mdp = Mdp::new(
+            vec!["a".into()],
+            vec!["o".into(), "a".into()],
+            vec!["go".into()],
+            vec![vec![go(1)], vec![go(0)]],
+            vec![vec![(0, 1.0)], vec![(1, 1.0)]],
+            0,
+        );
         let aut = translate("GF a", &TranslateOptions::default()).unwrap();
         let p = Product::new(
             &mdp,

@@ -88,14 +88,14 @@ pub fn unicycle(map: &GridMap, start: (usize, usize, u8)) -> Result<Mdp, MdpErro
             labels.push(dist.clone());
         }
     }
-    Mdp {
-        aps: map.aps().to_vec(),
+    Mdp::new(
+        map.aps().to_vec(),
         state_names,
-        action_names: ["FR", "BK", "TR", "TL", "ST"].map(String::from).to_vec(),
+        ["FR", "BK", "TR", "TL", "ST"].map(String::from).to_vec(),
         choices,
         labels,
-        initial: id((sr, sc), usize::from(sh)),
-    }
+        id((sr, sc), usize::from(sh)),
+    )
     .normalized()
 }
 
@@ -206,17 +206,17 @@ fn four_way(
             .collect();
         choices.push(state);
     }
-    Mdp {
-        aps: map.aps().to_vec(),
-        state_names: coords.iter().map(|(r, c)| format!("r{r}c{c}")).collect(),
-        action_names: actions.iter().map(|a| a.to_string()).collect(),
+    Mdp::new(
+        map.aps().to_vec(),
+        coords.iter().map(|(r, c)| format!("r{r}c{c}")).collect(),
+        actions.iter().map(|a| a.to_string()).collect(),
         choices,
-        labels: coords
+        coords
             .iter()
             .map(|&(r, c)| map.labels(r, c).unwrap_or(&[]).to_vec())
             .collect(),
-        initial: id(start),
-    }
+        id(start),
+    )
     .normalized()
 }
 
@@ -243,12 +243,12 @@ mod tests {
         let m = unicycle(&case1(), (0, 0, 0)).unwrap();
         assert_eq!(m.num_states(), 200);
         assert_eq!(m.num_choices(), 200 * 5);
-        assert!(m.choices.iter().all(|c| c.len() == 5));
-        for c in m.choices.iter().flatten() {
+        assert!(m.choice_lists().iter().all(|c| c.len() == 5));
+        for c in m.choice_lists().iter().flatten() {
             let sum: f64 = c.transitions.iter().map(|t| t.prob).sum();
             assert!((sum - 1.0).abs() < 1e-12);
         }
-        for dist in &m.labels {
+        for dist in &m.label_lists() {
             let sum: f64 = dist.iter().map(|e| e.1).sum();
             assert!((sum - 1.0).abs() < 1e-12);
         }
@@ -275,7 +275,7 @@ mod tests {
         assert_eq!(prob(&m, "r3c3h5", "ST", "r3c3h5"), 1.0);
         // Labels follow the cell, whatever the heading.
         let s = m.state_index("r3c3h4").unwrap();
-        assert_eq!(m.labels[s], vec![(0, 0.9), (16, 0.1)]);
+        assert_eq!(m.labels(s), vec![(0, 0.9), (16, 0.1)]);
     }
 
     #[test]

@@ -19,5 +19,5 @@ pub use error::{MdpError, MAX_APS, MAX_STATES, MAX_UNCERTAIN_APS, SUM_TOLERANCE}
 pub use grid_map::GridMap;
 pub use grid_world::{csrl_grid, slippery_lcrl, unicycle};
 pub use io::{read_arrays, read_drn, read_explicit, Export, ReadOptions, SparseModel, Variable};
-pub use model::{Choice, Mdp, Transition};
+pub use model::{Choice, ChoiceRef, Choices, Mdp, Transition};
 pub use office::{office_case, region_graph};

@@ -132,14 +132,14 @@ pub fn region_graph(
     }
     let mut action_names: Vec<String> = regions.iter().map(|(n, _)| format!("go_{n}")).collect();
     action_names.push("stay".into());
-    Mdp {
-        aps: table.names,
-        state_names: regions.iter().map(|(n, _)| n.clone()).collect(),
+    Mdp::new(
+        table.names,
+        regions.iter().map(|(n, _)| n.clone()).collect(),
         action_names,
         choices,
         labels,
-        initial: id(initial),
-    }
+        id(initial),
+    )
     .normalized()
 }
 
@@ -224,10 +224,10 @@ mod tests {
             ["s0", "s1", "s2", "s3", "s4", "s5", "s7", "s8", "s9", "s10", "s12", "obs"]
         );
         let obs = m.state_index("Obs").unwrap();
-        assert_eq!(m.labels[obs], vec![(1 << 11, 1.0)]);
+        assert_eq!(m.labels(obs), vec![(1 << 11, 1.0)]);
         let s1 = m.state_index("S1").unwrap();
-        let names: Vec<String> = m.choices[s1]
-            .iter()
+        let names: Vec<String> = m
+            .choices(s1)
             .map(|c| m.action_names[c.action as usize].clone())
             .collect();
         assert_eq!(names, ["go_S0", "go_S2", "go_S4", "stay"]);
@@ -253,7 +253,7 @@ mod tests {
         let m = office_case(&["S5", "S10"]).unwrap();
         assert_eq!(m.num_states(), 12);
         let s5 = m.state_index("S5").unwrap();
-        assert_eq!(m.choices[s5].len(), 1);
+        assert_eq!(m.choices(s5).len(), 1);
         assert!(m.choice(m.state_index("S4").unwrap(), "go_S5").is_none());
         let d = dist(&m, "S4", "go_S7");
         assert!(
@@ -264,7 +264,7 @@ mod tests {
         assert!(close(&d, &[("S8", 0.9), ("S12", 0.1)]), "{d:?}");
         // No region other than S5 itself moves into S5.
         let into_s5 = m
-            .choices
+            .choice_lists()
             .iter()
             .enumerate()
             .filter(|(s, _)| *s != s5)
@@ -298,7 +298,7 @@ mod tests {
         let m = region_graph(&r, &edges(&[("A", "B"), ("B", "A")]), "B", 1.0).unwrap();
         assert_eq!(m.initial, 1);
         assert_eq!(m.aps, ["wet"]);
-        assert_eq!(m.labels[1], vec![(0, 0.7), (1, 0.3)]);
+        assert_eq!(m.labels(1), [(0, 0.7), (1, 0.3)]);
         // success 1: the failure branch has probability 0 and is dropped.
         assert_eq!(dist(&m, "A", "go_B"), vec![("B".to_string(), 1.0)]);
         let lone = region_graph(&regions(&["A"]), &[], "A", 0.9).unwrap();

@@ -29,14 +29,15 @@ impl Mdp {
         let num_aps = self.aps.len();
         // Reused across states: a set per state would allocate millions of times on big grids.
         let mut actions: Vec<u32> = Vec::new();
-        for (s, choices) in self.choices.iter().enumerate() {
-            if choices.is_empty() {
+        for s in 0..n {
+            let choices = self.choices(s);
+            if choices.len() == 0 {
                 return Err(MdpError::NoActions {
                     state: self.state_display(s),
                 });
             }
             actions.clear();
-            actions.extend(choices.iter().map(|c| c.action));
+            actions.extend(choices.clone().map(|c| c.action));
             actions.sort_unstable();
             if let Some(w) = actions.windows(2).find(|w| w.first() == w.last()) {
                 let action = w.first().map_or(0, |&a| a);
@@ -80,7 +81,8 @@ impl Mdp {
                 }
             }
         }
-        for (s, dist) in self.labels.iter().enumerate() {
+        for s in 0..self.flat.label_states() {
+            let dist = self.labels(s);
             // Bits at or above `aps.len()` have no AP name; with 64 APs every bit is named.
             let unnamed = |l: u64| num_aps < 64 && l >> num_aps != 0;
             if let Some(&(label, _)) = dist.iter().find(|(l, _)| unnamed(*l)) {
@@ -121,12 +123,14 @@ impl Mdp {
         // or hidden inside a merged total and reported with a less useful value.
         self.check_shape(states_distinct)?;
         self.check_entries()?;
-        for choice in self.choices.iter_mut().flatten() {
-            merge(&mut choice.transitions, |t| t.next, |t| &mut t.prob);
-        }
-        for dist in &mut self.labels {
-            merge(dist, |e| e.0, |e| &mut e.1);
-        }
+        let f = &mut self.flat;
+        merge_segments(
+            &mut f.trans,
+            &mut f.choice_trans,
+            |t| t.next,
+            |t| &mut t.prob,
+        );
+        merge_segments(&mut f.label, &mut f.state_label, |e| e.0, |e| &mut e.1);
         // Merging changes neither the shape nor the names: only the entries are checked again.
         self.check_entries()?;
         self.check_choices_and_labels()?;
@@ -144,13 +148,13 @@ impl Mdp {
     /// the analyses check those beside building their product (hashing millions of names
     /// took 0.65 s of 0.85 s on a 1.9·10⁶-state DRN file).
     pub(crate) fn is_normalized_but_state_names(&self) -> bool {
-        let successors = self
-            .choices
-            .iter()
-            .flatten()
-            .all(|c| merged(c.transitions.iter().map(|t| (u64::from(t.next), t.prob))));
+        let f = &self.flat;
+        let successors = (0..self.num_choices()).all(|c| {
+            let t = f.trans.get(seg(&f.choice_trans, c)).unwrap_or_default();
+            merged(t.iter().map(|t| (u64::from(t.next), t.prob)))
+        });
         successors
-            && self.labels.iter().all(|d| merged(d.iter().copied()))
+            && (0..f.label_states()).all(|s| merged(self.labels(s).iter().copied()))
             && self.validate_with(true).is_ok()
     }
 
@@ -194,7 +198,7 @@ impl Mdp {
         }
         for (what, len) in [
             ("state_names", self.state_names.len()),
-            ("labels", self.labels.len()),
+            ("labels", self.flat.label_states()),
         ] {
             if len != n {
                 return Err(MdpError::ShapeMismatch {
@@ -232,8 +236,8 @@ impl Mdp {
     /// Every single probability is finite and in [0, 1].
     fn check_entries(&self) -> Result<(), MdpError> {
         let bad = |p: f64| !(0.0..=1.0).contains(&p);
-        for (s, choices) in self.choices.iter().enumerate() {
-            for c in choices {
+        for s in 0..self.num_states() {
+            for c in self.choices(s) {
                 if let Some(t) = c.transitions.iter().find(|t| bad(t.prob)) {
                     return Err(MdpError::InvalidProbability {
                         state: self.state_display(s),
@@ -243,8 +247,8 @@ impl Mdp {
                 }
             }
         }
-        for (s, dist) in self.labels.iter().enumerate() {
-            if let Some(&(_, prob)) = dist.iter().find(|(_, p)| bad(*p)) {
+        for s in 0..self.flat.label_states() {
+            if let Some(&(_, prob)) = self.labels(s).iter().find(|(_, p)| bad(*p)) {
                 return Err(MdpError::InvalidProbability {
                     state: self.state_display(s),
                     action: None,
@@ -279,7 +283,7 @@ fn default_names(names: &[String]) -> bool {
     })
 }
 
-/// Whether `(key, probability)` entries are as [`merge`] leaves them: keys strictly
+/// Whether `(key, probability)` entries are as [`merge_segments`] leaves them: keys strictly
 /// increasing, no zero probability.
 fn merged<K: Ord>(entries: impl Iterator<Item = (K, f64)>) -> bool {
     let mut last = None;
@@ -290,30 +294,73 @@ fn merged<K: Ord>(entries: impl Iterator<Item = (K, f64)>) -> bool {
     })
 }
 
-/// Sort by key, sum the probabilities of equal keys, drop zeros; in place, because big grids
-/// have tens of millions of these small vectors.
+/// `offsets[i]..offsets[i + 1]` as indices.
+fn seg(offsets: &[u32], i: usize) -> std::ops::Range<usize> {
+    let at = |j: usize| offsets.get(j).map_or(0, |&v| v as usize);
+    at(i)..at(i + 1).max(at(i))
+}
+
+/// Per segment `offsets[i]..offsets[i + 1]` of `entries`: sort by key, sum the
+/// probabilities of equal keys, drop zeros; in place, moving each merged segment down to
+/// where the previous one ends and updating the offsets.
 ///
 /// A merged sum may exceed 1 by rounding (0.1 + 0.2 + 0.7); it is clamped so that it passes
 /// the per-entry range check, which only ever needs a tolerance on the total.
-fn merge<T, K: Ord>(
+fn merge_segments<T: Copy, K: Ord>(
     entries: &mut Vec<T>,
+    offsets: &mut [u32],
     key: impl Fn(&T) -> K,
     prob: impl Fn(&mut T) -> &mut f64,
 ) {
-    entries.sort_by_key(&key);
-    // `dedup_by` passes (later, kept earlier) for equal neighbours.
-    entries.dedup_by(|later, kept| {
-        let same = key(later) == key(kept);
-        if same {
-            *prob(kept) += *prob(later);
+    let mut out = 0usize;
+    let mut start = offsets.first().map_or(0, |&v| v as usize);
+    for i in 1..offsets.len() {
+        let end = offsets.get(i).map_or(start, |&v| (v as usize).max(start));
+        let Some(segment) = entries.get_mut(start..end) else {
+            break;
+        };
+        segment.sort_by_key(&key);
+        let first = out;
+        for j in start..end {
+            let Some(mut e) = entries.get(j).copied() else {
+                break;
+            };
+            let merge_into = out > first
+                && entries
+                    .get(out - 1)
+                    .is_some_and(|last| key(last) == key(&e));
+            if merge_into {
+                if let Some(last) = entries.get_mut(out - 1) {
+                    let add = *prob(&mut e);
+                    *prob(last) += add;
+                }
+            } else if let Some(slot) = entries.get_mut(out) {
+                *slot = e;
+                out += 1;
+            }
         }
-        same
-    });
-    entries.retain_mut(|e| *prob(e) != 0.0);
-    for e in entries.iter_mut() {
-        let p = prob(e);
-        *p = p.min(1.0);
+        // Zeros (also sums of zeros) go; every sum is clamped to 1.
+        let mut kept = first;
+        for j in first..out {
+            let Some(mut e) = entries.get(j).copied() else {
+                break;
+            };
+            if *prob(&mut e) != 0.0 {
+                let p = prob(&mut e);
+                *p = p.min(1.0);
+                if let Some(slot) = entries.get_mut(kept) {
+                    *slot = e;
+                }
+                kept += 1;
+            }
+        }
+        out = kept;
+        if let Some(o) = offsets.get_mut(i) {
+            *o = super::model::offset(out);
+        }
+        start = end;
     }
+    entries.truncate(out);
 }
 
 #[cfg(test)]
@@ -324,11 +371,11 @@ mod tests {
 
     /// Two states, one AP `a`; state 0 moves to 1 with 0.5 under `go`; state 1 loops.
     fn small() -> Mdp {
-        Mdp {
-            aps: vec!["a".into()],
-            state_names: vec!["s0".into(), "s1".into()],
-            action_names: vec!["go".into(), "stay".into()],
-            choices: vec![
+        Mdp::new(
+            vec!["a".into()],
+            vec!["s0".into(), "s1".into()],
+            vec!["go".into(), "stay".into()],
+            vec![
                 vec![Choice {
                     action: 0,
                     transitions: vec![
@@ -341,8 +388,104 @@ mod tests {
                     transitions: vec![Transition { next: 1, prob: 1.0 }],
                 }],
             ],
-            labels: vec![vec![(0, 1.0)], vec![(1, 0.25), (0, 0.75)]],
-            initial: 0,
+            vec![vec![(0, 1.0)], vec![(1, 0.25), (0, 0.75)]],
+            0,
+        )
+    }
+
+    /// `m` with its choices and labels edited as lists.
+    fn edit(m: &Mdp, f: impl FnOnce(&mut Vec<Vec<Choice>>, &mut Vec<Vec<(u64, f64)>>)) -> Mdp {
+        let (mut c, mut l) = (m.choice_lists(), m.label_lists());
+        f(&mut c, &mut l);
+        let mut out = m.clone();
+        out.flat = super::super::model::Flat::of(c, l);
+        out
+    }
+
+    /// `small()` with the transitions of state 0's choice replaced.
+    fn with_t0(t: Vec<Transition>) -> Mdp {
+        edit(&small(), |c, _| c[0][0].transitions = t)
+    }
+
+    /// The merge of one list by the rule of [`Mdp::normalized`], written plainly.
+    fn merged_list<K: Ord + Copy>(mut v: Vec<(K, f64)>) -> Vec<(K, f64)> {
+        v.sort_by_key(|e| e.0);
+        let mut out: Vec<(K, f64)> = Vec::new();
+        for (k, p) in v {
+            match out.last_mut() {
+                Some(last) if last.0 == k => last.1 += p,
+                _ => out.push((k, p)),
+            }
+        }
+        out.retain(|e| e.1 != 0.0);
+        out.into_iter().map(|(k, p)| (k, p.min(1.0))).collect()
+    }
+
+    proptest::proptest! {
+        /// The flat, in-place merge gives every list what merging it alone gives.
+        #[test]
+        fn flat_merge_equals_the_merge_of_each_list(
+            raw in proptest::collection::vec(
+                (
+                    proptest::collection::vec(
+                        proptest::collection::vec((0u32..4, 0usize..4), 0..5),
+                        1..4,
+                    ),
+                    proptest::collection::vec((0u64..3, 0usize..4), 0..4),
+                ),
+                1..6,
+            )
+        ) {
+            // Probabilities from a small set, zeros included, so that duplicates and zeros
+            // are common; the sums need not be 1 (only the merge is compared).
+            let p = |i: usize| [0.0, 0.25, 0.5, 1.0][i];
+            let n = raw.len() as u32;
+            let choices: Vec<Vec<Choice>> = raw
+                .iter()
+                .map(|(cs, _)| {
+                    cs.iter()
+                        .enumerate()
+                        .map(|(a, ts)| Choice {
+                            action: a as u32,
+                            transitions: ts
+                                .iter()
+                                .map(|&(t, i)| Transition { next: t % n, prob: p(i) })
+                                .collect(),
+                        })
+                        .collect()
+                })
+                .collect();
+            let labels: Vec<Vec<(u64, f64)>> = raw
+                .iter()
+                .map(|(_, ls)| ls.iter().map(|&(l, i)| (l, p(i))).collect())
+                .collect();
+            let names = (0..n).map(|i| format!("s{i}")).collect();
+            let m = Mdp::new(vec!["a".into(), "b".into()], names, (0..3).map(|i| format!("a{i}")).collect(), choices.clone(), labels.clone(), 0);
+            let mut flat = m.clone();
+            let f = &mut flat.flat;
+            merge_segments(&mut f.trans, &mut f.choice_trans, |t| t.next, |t| &mut t.prob);
+            merge_segments(&mut f.label, &mut f.state_label, |e| e.0, |e| &mut e.1);
+            let want_choices: Vec<Vec<Choice>> = choices
+                .into_iter()
+                .map(|cs| {
+                    cs.into_iter()
+                        .map(|c| {
+                            let pairs = c.transitions.iter().map(|t| (t.next, t.prob)).collect();
+                            Choice {
+                                action: c.action,
+                                transitions: merged_list(pairs)
+                                    .into_iter()
+                                    .map(|(next, prob)| Transition { next, prob })
+                                    .collect(),
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let want_labels: Vec<Vec<(u64, f64)>> = labels.into_iter().map(merged_list).collect();
+            proptest::prop_assert_eq!(flat.choice_lists(), want_choices);
+            proptest::prop_assert_eq!(flat.label_lists(), want_labels);
+            proptest::prop_assert!(flat.is_normalized_but_state_names() || flat.validate().is_err());
         }
     }
 
@@ -353,43 +496,45 @@ mod tests {
 
     #[test]
     fn normalized_merges_sorts_and_drops_zeros() {
-        let mut m = small();
-        m.choices[0][0].transitions = vec![
+        let m = with_t0(vec![
             Transition { next: 1, prob: 0.1 },
             Transition { next: 0, prob: 0.0 },
             Transition { next: 1, prob: 0.2 },
             Transition { next: 0, prob: 0.7 },
-        ];
-        m.labels[1] = vec![(1, 0.1), (0, 0.5), (1, 0.4), (0, 0.0)];
+        ]);
+        let m = edit(&m, |_, l| {
+            l[1] = vec![(1, 0.1), (0, 0.5), (1, 0.4), (0, 0.0)]
+        });
         let m = m.normalized().unwrap();
-        let t = &m.choices[0][0].transitions;
+        let t = m.choice_at(0, 0).unwrap().transitions;
         assert_eq!(t.len(), 2);
         assert_eq!((t[0].next, t[0].prob), (0, 0.7));
         assert_eq!(t[1].next, 1);
         assert!((t[1].prob - 0.3).abs() < 1e-15);
-        assert_eq!(m.labels[1], vec![(0, 0.5), (1, 0.5)]);
+        assert_eq!(m.labels(1), [(0, 0.5), (1, 0.5)]);
+        assert_eq!(m.labels(0), [(0, 1.0)]);
+        assert_eq!(m.choice_at(1, 0).unwrap().transitions.len(), 1);
+        assert!(m.is_normalized());
     }
 
     #[test]
     fn merged_rounding_above_one_is_clamped() {
-        let mut m = small();
-        m.choices[0][0].transitions = vec![
+        let m = with_t0(vec![
             Transition { next: 0, prob: 0.1 },
             Transition { next: 0, prob: 0.2 },
             Transition { next: 0, prob: 0.7 },
-        ];
+        ]);
         let m = m.normalized().unwrap();
         assert_eq!(
-            m.choices[0][0].transitions,
-            vec![Transition { next: 0, prob: 1.0 }]
+            m.choice_at(0, 0).unwrap().transitions,
+            [Transition { next: 0, prob: 1.0 }]
         );
     }
 
     #[test]
     fn invalid_probability_names_state_and_action() {
         for bad in [f64::NAN, f64::INFINITY, -0.1, 1.5] {
-            let mut m = small();
-            m.choices[0][0].transitions[0].prob = bad;
+            let m = edit(&small(), |c, _| c[0][0].transitions[0].prob = bad);
             let e = m.clone().validate().unwrap_err();
             assert!(
                 matches!(&e, MdpError::InvalidProbability { state, action: Some(a), .. }
@@ -399,8 +544,7 @@ mod tests {
             // Compared as text: NaN != NaN.
             assert_eq!(m.normalized().unwrap_err().to_string(), e.to_string());
         }
-        let mut m = small();
-        m.labels[1][0].1 = -1.0;
+        let m = edit(&small(), |_, l| l[1][0].1 = -1.0);
         assert!(matches!(
             m.validate().unwrap_err(),
             MdpError::InvalidProbability { action: None, .. }
@@ -409,22 +553,19 @@ mod tests {
 
     #[test]
     fn sums_are_checked_after_merging() {
-        let mut m = small();
-        m.choices[0][0].transitions[0].prob = 0.4;
+        let m = edit(&small(), |c, _| c[0][0].transitions[0].prob = 0.4);
         let e = m.validate().unwrap_err();
         assert!(
             matches!(&e, MdpError::NotNormalized { state, action: Some(a), sum }
                 if state == "s0" && a == "go" && (sum - 0.9).abs() < 1e-12),
             "{e}"
         );
-        let mut m = small();
-        m.labels[1] = vec![(1, 0.5), (1, 0.25)];
+        let m = edit(&small(), |_, l| l[1] = vec![(1, 0.5), (1, 0.25)]);
         assert!(matches!(
             m.normalized().unwrap_err(),
             MdpError::NotNormalized { action: None, sum, .. } if sum == 0.75
         ));
-        let mut m = small();
-        m.choices[0][0].transitions.clear();
+        let m = with_t0(Vec::new());
         assert!(matches!(
             m.validate().unwrap_err(),
             MdpError::NotNormalized { sum, .. } if sum == 0.0
@@ -433,17 +574,15 @@ mod tests {
 
     #[test]
     fn within_tolerance_passes() {
-        let mut m = small();
-        m.choices[0][0].transitions[0].prob = 0.5 + 5e-10;
+        let m = edit(&small(), |c, _| c[0][0].transitions[0].prob = 0.5 + 5e-10);
         m.validate().unwrap();
-        m.choices[0][0].transitions[0].prob = 0.5 + 2e-9;
+        let m = edit(&small(), |c, _| c[0][0].transitions[0].prob = 0.5 + 2e-9);
         assert!(m.validate().is_err());
     }
 
     #[test]
     fn state_without_actions() {
-        let mut m = small();
-        m.choices[1].clear();
+        let m = edit(&small(), |c, _| c[1].clear());
         assert_eq!(
             m.validate().unwrap_err(),
             MdpError::NoActions { state: "s1".into() }
@@ -452,8 +591,7 @@ mod tests {
 
     #[test]
     fn indices_out_of_range() {
-        let mut m = small();
-        m.choices[1][0].transitions[0].next = 2;
+        let m = edit(&small(), |c, _| c[1][0].transitions[0].next = 2);
         let e = m.validate().unwrap_err();
         assert!(
             matches!(&e, MdpError::StateOutOfRange { index: 2, num_states: 2, context }
@@ -466,8 +604,7 @@ mod tests {
             m.validate().unwrap_err(),
             MdpError::StateOutOfRange { index: 7, .. }
         ));
-        let mut m = small();
-        m.choices[1][0].action = 9;
+        let m = edit(&small(), |c, _| c[1][0].action = 9);
         assert!(matches!(
             m.validate().unwrap_err(),
             MdpError::ActionOutOfRange {
@@ -476,8 +613,7 @@ mod tests {
                 ..
             }
         ));
-        let mut m = small();
-        m.labels[0] = vec![(2, 1.0)];
+        let m = edit(&small(), |_, l| l[0] = vec![(2, 1.0)]);
         assert!(matches!(
             m.validate().unwrap_err(),
             MdpError::LabelOutOfRange {
@@ -490,9 +626,8 @@ mod tests {
 
     #[test]
     fn all_64_bits_are_named_with_64_aps() {
-        let mut m = small();
+        let mut m = edit(&small(), |_, l| l[0] = vec![(u64::MAX, 1.0)]);
         m.aps = (0..64).map(|i| format!("p{i}")).collect();
-        m.labels[0] = vec![(u64::MAX, 1.0)];
         m.validate().unwrap();
         m.aps.push("p64".into());
         assert!(matches!(
@@ -507,9 +642,10 @@ mod tests {
 
     #[test]
     fn duplicate_action_in_a_state() {
-        let mut m = small();
-        let c = m.choices[1][0].clone();
-        m.choices[1].push(c);
+        let m = edit(&small(), |c, _| {
+            let dup = c[1][0].clone();
+            c[1].push(dup);
+        });
         assert_eq!(
             m.validate().unwrap_err(),
             MdpError::DuplicateAction {
@@ -536,8 +672,9 @@ mod tests {
             m.validate().unwrap_err(),
             MdpError::DuplicateName { kind: "AP", .. }
         ));
-        let mut m = small();
-        m.labels.pop();
+        let m = edit(&small(), |_, l| {
+            l.pop();
+        });
         assert_eq!(
             m.validate().unwrap_err(),
             MdpError::ShapeMismatch {

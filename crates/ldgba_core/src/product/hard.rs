@@ -85,9 +85,8 @@ pub fn monitor_from_automaton(
 /// The distinct labels the MDP can show (bitmasks over the MDP's APs); an empty label
 /// distribution shows the empty label, as in the product.
 pub(crate) fn mdp_labels(mdp: &Mdp) -> Vec<u64> {
-    let mut out: Vec<u64> = mdp
-        .labels
-        .iter()
+    let mut out: Vec<u64> = (0..mdp.num_states())
+        .map(|s| mdp.labels(s))
         .flat_map(|d| {
             let v: Vec<u64> = if d.is_empty() {
                 vec![0]

@@ -51,8 +51,8 @@ impl MdpArrays {
             succ_state: Vec::new(),
             succ_cum: Vec::new(),
         };
-        for choices in &mdp.choices {
-            for c in choices {
+        for s in 0..mdp.num_states() {
+            for c in mdp.choices(s) {
                 a.choice_action.push(c.action);
                 a.succ_state.extend(c.transitions.iter().map(|t| t.next));
                 a.succ_cum
@@ -89,7 +89,8 @@ impl Labels {
             lab_cum: Vec::new(),
             sl_state: Vec::new(),
         };
-        for (s, dist) in mdp.labels.iter().enumerate() {
+        for s in 0..mdp.num_states() {
+            let dist = mdp.labels(s);
             // An unlabeled state reads the empty label (`label_names` gives it no names).
             let dist: &[(u64, f64)] = if dist.is_empty() { &[(0, 1.0)] } else { dist };
             for &(label, _) in dist {
@@ -250,7 +251,8 @@ fn monitor_table(mdp: &Mdp, monitor: &Automaton, lab_start: &[u32]) -> Result<Ve
     check_monitor(monitor, &letters)?;
     let letter_of = |label: u64| letters[labels.binary_search(&label).unwrap_or(0)];
     let mut out = Vec::new();
-    for (s, dist) in mdp.labels.iter().enumerate() {
+    for s in 0..mdp.num_states() {
+        let dist = mdp.labels(s);
         let shown: Vec<u64> = if dist.is_empty() {
             vec![0]
         } else {

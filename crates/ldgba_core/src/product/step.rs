@@ -82,9 +82,8 @@ impl Product {
     pub fn label_names(&self, s: u32, label: u32) -> Vec<String> {
         let bits = self
             .mdp
-            .labels
-            .get(s as usize)
-            .and_then(|d| d.get(label as usize))
+            .labels(s as usize)
+            .get(label as usize)
             .map_or(0, |e| e.0);
         let aps = self.mdp.aps.iter().enumerate();
         aps.filter(|&(i, _)| bits >> i & 1 == 1)

@@ -12,7 +12,7 @@ use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 use std::io::BufRead;
 
 use crate::mdp::error::{MdpError, MAX_APS, MAX_STATES};
-use crate::mdp::model::{Choice, Mdp, Transition};
+use crate::mdp::model::{offset, Flat, Mdp, Transition};
 
 /// Options of the explicit-model readers.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -179,8 +179,16 @@ pub(crate) struct Builder {
     /// The action of the unlabeled `k`-th choice of a state, `c<k>`, per `k` seen so far (a
     /// name formatted and hashed per choice took a third of reading a model from arrays).
     unlabeled: Vec<u32>,
-    /// Per state: its choices, label bits and name (`None`: `s<i>`).
-    pub choices: Vec<Vec<Choice>>,
+    /// The choices of every state before the last one, stored flat.
+    flat: Flat,
+    /// The last state's choices (actions and successors), flushed into `flat` when the next
+    /// state is added; a reader may add successors to any choice of the state it is reading.
+    open: Vec<(u32, Vec<Transition>)>,
+    /// Number of `open`'s entries in use (the others keep their buffers for reuse).
+    open_len: usize,
+    /// More successors than offsets can count (2³²).
+    overflow: bool,
+    /// Per state: its label bits and name (`None`: `s<i>`).
     labels: Vec<u64>,
     names: Vec<Option<String>>,
     initial: Vec<u32>,
@@ -198,7 +206,13 @@ impl Builder {
             action_index: HashMap::default(),
             last_used: Vec::new(),
             unlabeled: Vec::new(),
-            choices: Vec::with_capacity(cap),
+            flat: Flat {
+                state_choice: Vec::with_capacity(cap),
+                ..Flat::default()
+            },
+            open: Vec::new(),
+            open_len: 0,
+            overflow: false,
             labels: Vec::with_capacity(cap),
             names: Vec::with_capacity(cap),
             initial: Vec::new(),
@@ -210,19 +224,50 @@ impl Builder {
         for name in &opts.declared {
             b.declare_label(&pos, name)?;
         }
+        b.flat.choice_trans.push(0);
         Ok(b)
     }
 
     /// Number of states so far.
     pub fn len(&self) -> usize {
-        self.choices.len()
+        self.labels.len()
     }
 
-    /// Append a state.
+    /// Append a state (the previous one is complete).
     pub fn add_state(&mut self) {
-        self.choices.push(Vec::new());
+        self.flush();
         self.labels.push(0);
         self.names.push(None);
+    }
+
+    /// Move the open state's choices into the flat arrays.
+    fn flush(&mut self) {
+        if !self.labels.is_empty() {
+            let f = &mut self.flat;
+            f.state_choice.push(offset(f.choice_action.len()));
+            for (action, trans) in self.open.iter().take(self.open_len) {
+                f.choice_action.push(*action);
+                f.trans.extend_from_slice(trans);
+                self.overflow |= u32::try_from(f.trans.len()).is_err();
+                f.choice_trans.push(offset(f.trans.len()));
+            }
+        }
+        self.open_len = 0;
+    }
+
+    /// Number of choices of `state` so far (only the last state can still gain some).
+    pub fn num_choices(&self, state: usize) -> usize {
+        if state + 1 == self.len() {
+            self.open_len
+        } else {
+            let f = &self.flat;
+            let at = |i: usize| {
+                f.state_choice
+                    .get(i)
+                    .map_or(f.choice_action.len(), |&v| v as usize)
+            };
+            at(state + 1).saturating_sub(at(state))
+        }
     }
 
     /// Make sure states `0..n` exist.
@@ -285,7 +330,10 @@ impl Builder {
         state: usize,
         label: Option<&str>,
     ) -> Result<usize, MdpError> {
-        let k = self.choices.get(state).map_or(0, Vec::len);
+        if state + 1 != self.len() {
+            return Err(pos.err(offset, format!("state {state} is not the state being read")));
+        }
+        let k = self.open_len;
         let mut action = match label {
             Some(l) => self.action_id(l),
             None => self.unlabeled_id(k),
@@ -306,13 +354,14 @@ impl Builder {
         {
             *slot = state.saturating_add(1);
         }
-        let Some(list) = self.choices.get_mut(state) else {
-            return Err(pos.err(offset, format!("state {state} does not exist")));
-        };
-        list.push(Choice {
-            action,
-            transitions: Vec::new(),
-        });
+        match self.open.get_mut(k) {
+            Some(slot) => {
+                slot.0 = action;
+                slot.1.clear();
+            }
+            None => self.open.push((action, Vec::new())),
+        }
+        self.open_len = k + 1;
         Ok(k)
     }
 
@@ -349,29 +398,39 @@ impl Builder {
         a
     }
 
-    /// Add the transitions of `branches` to choice `k` of `state` (one allocation when their
-    /// number is known).
+    /// The open choice `k` of `state`, if `state` is the one being read.
+    fn open_choice(&mut self, state: usize, k: usize) -> Option<&mut Vec<Transition>> {
+        if state + 1 != self.len() || k >= self.open_len {
+            return None;
+        }
+        self.open.get_mut(k).map(|c| &mut c.1)
+    }
+
+    /// Add the transitions of `branches` to choice `k` of `state`.
     pub fn add_transitions(
         &mut self,
         state: usize,
         k: usize,
         branches: impl ExactSizeIterator<Item = Transition>,
     ) {
-        if let Some(c) = self.choices.get_mut(state).and_then(|l| l.get_mut(k)) {
-            c.transitions.reserve_exact(branches.len());
-            c.transitions.extend(branches);
+        if let Some(t) = self.open_choice(state, k) {
+            t.extend(branches);
         }
     }
 
     /// Add a transition to choice `k` of `state`.
     pub fn add_transition(&mut self, state: usize, k: usize, next: u32, prob: f64) {
-        if let Some(c) = self.choices.get_mut(state).and_then(|l| l.get_mut(k)) {
-            c.transitions.push(Transition { next, prob });
+        if let Some(t) = self.open_choice(state, k) {
+            t.push(Transition { next, prob });
         }
     }
 
     /// The normalized, validated MDP; `format` names the file kind in errors.
-    pub fn finish(self, format: &'static str) -> Result<Mdp, MdpError> {
+    pub fn finish(mut self, format: &'static str) -> Result<Mdp, MdpError> {
+        self.flush();
+        self.flat
+            .state_choice
+            .push(offset(self.flat.choice_action.len()));
         let unsupported = |message: String| MdpError::Unsupported { format, message };
         let initial = match self.initial.as_slice() {
             [s] => *s,
@@ -391,14 +450,23 @@ impl Builder {
                 )));
             }
         };
+        if self.overflow {
+            return Err(MdpError::too_large(
+                "number of transitions",
+                super::super::validate::len_u64(self.flat.trans.len()),
+                u32::MAX as usize,
+            ));
+        }
         let state_names = unique_names(self.names);
+        let mut flat = self.flat;
+        flat.label = self.labels.into_iter().map(|l| (l, 1.0)).collect();
+        flat.state_label = (0..=flat.label.len()).map(offset).collect();
         Mdp {
             aps: self.aps,
             state_names,
             action_names: self.actions,
-            choices: self.choices,
-            labels: self.labels.into_iter().map(|l| vec![(l, 1.0)]).collect(),
             initial,
+            flat,
         }
         .normalized_distinct_states()
     }

@@ -285,7 +285,7 @@ impl Body {
             .ok_or_else(|| pos.err(0, "an action before the first state"))?;
         let mut it = rest.splitn(2, |c: char| c.is_ascii_whitespace());
         let name = it.next().unwrap_or_default();
-        if self.dtmc && b.choices.get(state).is_some_and(|c| !c.is_empty()) {
+        if self.dtmc && b.num_choices(state) > 0 {
             return Err(pos.err(offset_in(line, name), "a DTMC state has one choice"));
         }
         let label = (name != "__NOLABEL__").then_some(name);

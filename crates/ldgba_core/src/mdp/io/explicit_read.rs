@@ -219,8 +219,18 @@ fn tra_line(
         let o = f.field(0).0;
         return Err(pos.err(o, format!("state {} has no transition line before state {s} (source states come in ascending order)", b.len())));
     }
+    if s + 1 < b.len() {
+        let o = f.field(0).0;
+        return Err(pos.err(
+            o,
+            format!(
+                "state {s} comes after state {} (source states come in ascending order)",
+                b.len() - 1
+            ),
+        ));
+    }
     b.grow_to(s + 1);
-    let have = b.choices.get(s).map_or(0, Vec::len);
+    let have = b.num_choices(s);
     let k = match c {
         Some((o, t)) => {
             usize::try_from(parse_index(pos, o, t, "a choice index")?).unwrap_or(usize::MAX)

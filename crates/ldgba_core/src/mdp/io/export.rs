@@ -58,14 +58,13 @@ impl LabelSpace {
     fn new(mdp: &Mdp) -> Result<LabelSpace, MdpError> {
         let mut first = vec![0u32];
         let mut next = 0u32;
-        let dist: Vec<Vec<(u64, f64)>> = mdp
-            .labels
-            .iter()
+        let dist: Vec<Vec<(u64, f64)>> = (0..mdp.num_states())
+            .map(|s| mdp.labels(s))
             .map(|d| {
                 if d.is_empty() {
                     vec![(0, 1.0)]
                 } else {
-                    d.clone()
+                    d.to_vec()
                 }
             })
             .collect();
@@ -156,12 +155,12 @@ fn flatten_mdp(mdp: &Mdp) -> Result<(Flat, Export), MdpError> {
             }
         ),
     };
-    for (s, choices) in (0u32..).zip(&mdp.choices) {
-        let choices: Vec<(String, Vec<(u32, f64)>)> = choices
-            .iter()
+    for (s, st) in (0u32..).zip(0..mdp.num_states()) {
+        let choices: Vec<(String, Vec<(u32, f64)>)> = mdp
+            .choices(st)
             .map(|c| {
                 let mut succ = Vec::new();
-                for t in &c.transitions {
+                for t in c.transitions {
                     space.draw(&mut succ, ix(t.next), t.prob);
                 }
                 let name = act_names.get(ix(c.action)).cloned().unwrap_or_default();

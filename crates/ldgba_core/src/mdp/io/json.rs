@@ -81,14 +81,14 @@ impl Mdp {
         let actions: Vec<String> = self.action_names.iter().map(|a| json_str(a)).collect();
         out.push_str("  \"transitions\": [");
         let mut sep = Separator::default();
-        for (s, choices) in self.choices.iter().enumerate() {
-            for c in choices {
+        for s in 0..self.num_states() {
+            for c in self.choices(s) {
                 let a = usize::try_from(c.action)
                     .ok()
                     .and_then(|i| actions.get(i))
                     .cloned()
                     .unwrap_or_else(|| json_str(&self.action_display(c.action)));
-                for t in &c.transitions {
+                for t in c.transitions {
                     sep.next(&mut out);
                     let _ = write!(out, "[{s}, {a}, {}, {}]", t.next, json_f64(t.prob));
                 }
@@ -97,8 +97,9 @@ impl Mdp {
         sep.close(&mut out);
         out.push_str(",\n  \"labels\": [");
         let mut sep = Separator::default();
-        for (s, dist) in self.labels.iter().enumerate() {
-            if dist.as_slice() == [(0, 1.0)] {
+        for s in 0..self.num_states() {
+            let dist = self.labels(s);
+            if dist == [(0, 1.0)] {
                 continue;
             }
             for &(label, p) in dist {
@@ -280,14 +281,14 @@ impl Doc {
                 dist.push((0, 1.0));
             }
         }
-        Mdp {
-            aps: self.aps,
+        Mdp::new(
+            self.aps,
             state_names,
             action_names,
             choices,
             labels,
             initial,
-        }
+        )
         .normalized()
     }
 }
@@ -341,7 +342,7 @@ mod tests {
         assert_eq!(m.initial, 1);
         assert_eq!(m.state_names, ["s0", "s1", "s2"]);
         assert_eq!(m.action_names, ["go", "stay"]);
-        assert_eq!(m.choices[0].len(), 2);
+        assert_eq!(m.choices(0).len(), 2);
         assert_eq!(
             m.choice(0, "go").unwrap().transitions,
             vec![
@@ -349,9 +350,9 @@ mod tests {
                 Transition { next: 2, prob: 0.5 }
             ]
         );
-        assert_eq!(m.labels[0], vec![(0, 1.0)]);
-        assert_eq!(m.labels[1], vec![(0, 0.2), (1, 0.8)]);
-        assert_eq!(m.labels[2], vec![(3, 1.0)]);
+        assert_eq!(m.labels(0), vec![(0, 1.0)]);
+        assert_eq!(m.labels(1), vec![(0, 0.2), (1, 0.8)]);
+        assert_eq!(m.labels(2), vec![(3, 1.0)]);
     }
 
     #[test]
@@ -368,7 +369,7 @@ mod tests {
                        "transitions": [[0, "go", 0, 1], [0, "stay", 0, 1]]}"#;
         let m = Mdp::from_json(text).unwrap();
         assert_eq!(m.action_names, ["stay", "go"]);
-        assert_eq!(m.choices[0][0].action, 1);
+        assert_eq!(m.choice_at(0, 0).unwrap().action, 1);
         let text = r#"{"aps": [], "num_states": 1, "actions": ["stay"],
                        "transitions": [[0, "jump", 0, 1]]}"#;
         assert_eq!(
