@@ -105,12 +105,15 @@ fn can_reach_with(m: &ExplicitModel, target: &[bool], preds: &Preds) -> Vec<bool
 /// nested fixpoint: shrink a candidate set to the states that can reach the target through
 /// choices that never leave the candidate set).
 pub fn prob1_states(m: &ExplicitModel, target: &[bool]) -> Vec<bool> {
-    prob1_with(m, target, &predecessors(m))
+    let preds = predecessors(m);
+    let can = can_reach_with(m, target, &preds);
+    prob1_with(m, target, &preds, can)
 }
 
-fn prob1_with(m: &ExplicitModel, target: &[bool], preds: &Preds) -> Vec<bool> {
+/// [`prob1_states`] from the states that can reach `target` (the first candidate set).
+fn prob1_with(m: &ExplicitModel, target: &[bool], preds: &Preds, can: Vec<bool>) -> Vec<bool> {
     let n = m.num_states();
-    let mut u = can_reach_with(m, target, preds);
+    let mut u = can;
     loop {
         let mut r = target.to_vec();
         let mut queue: Vec<u32> = (0..n as u32).filter(|&x| target[x as usize]).collect();
@@ -267,7 +270,7 @@ pub fn max_reachability(
     let n = m.num_states();
     let preds = predecessors(m);
     let can = can_reach_with(m, target, &preds);
-    let prob1 = prob1_with(m, target, &preds);
+    let prob1 = prob1_with(m, target, &preds, can.clone());
     let maybe: Vec<bool> = (0..n).map(|x| can[x] && !prob1[x]).collect();
     let q = Quotient::of(m, target, &preds, &maybe);
     let (lo, hi, sweeps, converged) = q.iterate(m, &prob1, eps, max_sweeps);
