@@ -93,23 +93,32 @@ pub fn lexicographic_optimum(
         ids.iter().map(|&x| sure[x as usize]).collect()
     };
     let sat_res = sat.residual(p, tol);
+    // One set of reverse edges of the first stage for its 0/1 states, its sweeps and the
+    // distances of `progress`.
+    let rev = Reverse::new(&rows, &sw, n, |_| true);
     let (one, known) = if sat == SatValue::Probability {
         // Pr(φ) = 1 and Pr(φ) = 0 from the graph alone: the sweeps only run in between.
-        let (one, zero) = prob01(&rows, &sw, &sure);
+        let (one, zero) = prob01(&rows, &sw, &sure, &rev);
         let known = one.iter().zip(&zero).map(|(&a, &b)| a || b).collect();
         (one, known)
     } else {
         (sure.clone(), sure.clone())
     };
     let mut sv: Vec<f64> = one.iter().map(|&k| if k { 1.0 } else { 0.0 }).collect();
-    let (s_sweeps, s_res) = rows.iterate(&sw, &mut sv, (Some(&known), None), sat_res, max_sweeps);
+    let (s_sweeps, s_res) = rows.iterate_with(
+        &sw,
+        &mut sv,
+        (Some(&known), None),
+        (sat_res, max_sweeps),
+        Some(&rev),
+    );
     // Per row, in row order: the reads stay sequential.
     let sq = rows.row_q(&sw, &sv);
     let near_best: Vec<bool> = (0..rows.len())
         .map(|i| near(sq[i], sv[rows.state[i] as usize], SAT_ACTION_TOLERANCE))
         .collect();
-    let keep = progress(&rows, &sw, n, &near_best, (&sure, &sv));
-    drop(sw);
+    let keep = progress(&rows, &sw, &rev, &near_best, (&sure, &sv));
+    drop((sw, rev));
     let mut values = vec![0.0; n];
     let (sweeps, res) = rows.iterate(&rw, &mut values, (None, Some(&keep)), tol, max_sweeps);
     let q = rows.q_table(
@@ -139,14 +148,16 @@ pub fn lexicographic_optimum(
 /// for reachability strategies: number the states by their distance to the sure states over
 /// the satisfaction-optimal pairs (a backward search), and where the value is positive keep
 /// only the pairs with a successor strictly closer.
+///
+/// `rev` holds the reverse edges of `w` over every row; the search takes the near-best ones.
 fn progress(
     rows: &Rows,
     w: &Weights,
-    n: usize,
+    rev: &Reverse,
     near_best: &[bool],
     (sure, sv): (&[bool], &[f64]),
 ) -> Vec<bool> {
-    let rev = Reverse::new(rows, w, n, |i| near_best[i]);
+    let n = sure.len();
     let mut dist = vec![u32::MAX; n];
     let mut queue: std::collections::VecDeque<u32> =
         (0..n as u32).filter(|&x| sure[x as usize]).collect();
@@ -154,7 +165,7 @@ fn progress(
         dist[x as usize] = 0;
     }
     while let Some(y) = queue.pop_front() {
-        for (_, x) in rev.rows_into(y) {
+        for (_, x) in rev.rows_into(y).filter(|&(i, _)| near_best[i]) {
             if dist[x] == u32::MAX && sv[x] > 0.0 {
                 dist[x] = dist[y as usize] + 1;
                 queue.push_back(x as u32);

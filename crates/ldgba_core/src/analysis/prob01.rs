@@ -61,18 +61,18 @@ impl Reverse {
 /// prob0: the states with no path of positive weight to the target. prob1E: the greatest
 /// fixed point U of "the states that reach the target, with positive probability, by rows
 /// every successor of which is in U" (Baier & Katoen, Alg. 46; Storm's `performProb1E`).
-pub(crate) fn prob01(rows: &Rows, w: &Weights, target: &[bool]) -> (Vec<bool>, Vec<bool>) {
+///
+/// `rev` is `Reverse::new(rows, w, n, |_| true)`. A row with an outcome of weight 0 loses the
+/// objective there with positive probability unless that outcome has probability 0; with
+/// SatValue::Probability a pair is lost in full or not at all, and a row without any weight
+/// has no edge in `rev`, so the search never takes it.
+pub(crate) fn prob01(
+    rows: &Rows,
+    w: &Weights,
+    target: &[bool],
+    rev: &Reverse,
+) -> (Vec<bool>, Vec<bool>) {
     let n = target.len();
-    // A row with an outcome of weight 0 loses the objective there with positive probability
-    // unless that outcome has probability 0; with SatValue::Probability a pair is lost in
-    // full or not at all, so "lossless" is "has any weight".
-    let real = |i: usize| {
-        w.stay[i] > 0.0
-            || w.weight[rows.start[i]..rows.start[i + 1]]
-                .iter()
-                .any(|&v| v > 0.0)
-    };
-    let rev = Reverse::new(rows, w, n, real);
     let back = |inside: &dyn Fn(usize) -> bool| -> Vec<bool> {
         let mut seen: Vec<bool> = target.to_vec();
         let mut stack: Vec<u32> = (0..n as u32).filter(|&x| target[x as usize]).collect();
@@ -149,7 +149,8 @@ mod tests {
             (5, 1.0, &[]),
         ]);
         let target = [false, false, false, true, false, false];
-        let (one, zero) = prob01(&rows, &w, &target);
+        let rev = Reverse::new(&rows, &w, target.len(), |_| true);
+        let (one, zero) = prob01(&rows, &w, &target, &rev);
         assert_eq!(one, [true, true, false, true, false, false]);
         assert_eq!(zero, [false, false, true, false, false, true]);
     }

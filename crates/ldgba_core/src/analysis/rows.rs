@@ -208,9 +208,22 @@ impl Rows {
         &self,
         w: &Weights,
         values: &mut [f64],
-        (known, keep): (Option<&[bool]>, Option<&[bool]>),
+        filters: (Option<&[bool]>, Option<&[bool]>),
         tol: f64,
         max_sweeps: usize,
+    ) -> (usize, f64) {
+        self.iterate_with(w, values, filters, (tol, max_sweeps), None)
+    }
+
+    /// [`Rows::iterate`] with the reverse edges of `w` over every row where the caller has
+    /// them already (`Reverse::new(rows, w, n, |_| true)`), so that it need not build its own.
+    pub fn iterate_with(
+        &self,
+        w: &Weights,
+        values: &mut [f64],
+        (known, keep): (Option<&[bool]>, Option<&[bool]>),
+        (tol, max_sweeps): (f64, usize),
+        shared: Option<&Reverse>,
     ) -> (usize, f64) {
         let admit = |i: usize| keep.is_none_or(|k| k[i]);
         let skip = |x: usize| known.is_some_and(|k| k[x]);
@@ -238,7 +251,14 @@ impl Rows {
             return (sweeps, residual);
         }
         let n = values.len();
-        let rev = Reverse::new(self, w, n, admit);
+        let own;
+        let rev = match shared {
+            Some(r) => r,
+            None => {
+                own = Reverse::new(self, w, n, admit);
+                &own
+            }
+        };
         // Sweep position of each state with rows; u32::MAX for the others.
         let mut pos = vec![u32::MAX; n];
         let mut sticky = vec![false; n];
@@ -251,7 +271,7 @@ impl Rows {
         let (mut now, mut next) = (vec![false; n], vec![false; n]);
         // A predecessor computed before a change in the last full sweep has not seen it.
         for &y in &changed {
-            for (_, x) in rev.rows_into(y) {
+            for (_, x) in rev.rows_into(y).filter(|&(i, _)| admit(i)) {
                 if pos[x] < pos[y as usize] {
                     now[x] = true;
                 }
@@ -273,7 +293,7 @@ impl Rows {
                 };
                 residual = residual.max(d);
                 if d != 0.0 {
-                    for (_, y) in rev.rows_into(x as u32) {
+                    for (_, y) in rev.rows_into(x as u32).filter(|&(i, _)| admit(i)) {
                         // Later in this sweep, or in the next one.
                         if pos[y] > g as u32 {
                             now[y] = true;
