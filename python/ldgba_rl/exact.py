@@ -63,19 +63,21 @@ def exact(
     product = policy.product
     n = product.num_states
     with ThreadPoolExecutor(max_workers=1) as pool:
-        # max Pr(φ) on another core meanwhile: the core's analyses release the GIL. With a
-        # hard task, max Pr of both tasks (its monitor is the product's). `feasibility_of`
-        # reads the product's MDP where `product.mdp` would copy it.
-        max_pr = pool.submit(feasibility_of, product)
+        # The optimum first, on another Python thread: the core's analyses release the GIL and
+        # run on its thread pool, whose threads finish the optimum's split first and take the
+        # two calls started after it in its sequential part (docs/performance.md, "The exact
+        # phase on the pool"). With a hard task, max Pr of both tasks (its monitor is the
+        # product's). `feasibility_of` reads the product's MDP where `product.mdp` would copy it.
+        compared = pool.submit(compare_optimum, product, policy=policy) if optimum else None
         with step(f"evaluating the policy exactly ({n} product states)"):
             ev = evaluate(product, policy)
-        if optimum:
+        with step("computing max Pr(phi) (end components, interval iteration)"):
+            feas = feasibility_of(product)
+        if compared is not None:
             with step(f"comparing with the optimum (value iteration on {n} product states)"):
-                opt: dict[str, Any] = compare_optimum(product, policy=policy)
+                opt: dict[str, Any] = compared.result()
         else:
             opt = {"optimal_value": None, "gap": None, "fraction_optimal_actions": None}
-        with step("computing max Pr(phi) (end components, interval iteration)"):
-            feas = max_pr.result()
     extra: dict[str, Any] = {} if product.hard is None else {
         "p_hard_violation": ev.p_hard_violation}
     if not optimum:

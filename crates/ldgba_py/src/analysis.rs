@@ -272,7 +272,7 @@ pub fn feasibility_of(
     let opts = feasibility_options(epsilon, max_states)?;
     let p = &**product.core();
     let inner = core_call(py, "feasibility_of", move || {
-        analysis::feasibility_of(p, &opts)
+        analysis::on_pool(|| analysis::feasibility_of(p, &opts))
     })?;
     Ok(PyFeasibility { inner })
 }
@@ -315,7 +315,7 @@ pub fn evaluate(
         max_sweeps,
     };
     let inner = core_call(py, "evaluate", move || {
-        analysis::evaluate_with(policy, &opts)
+        analysis::on_pool(|| analysis::evaluate_with(policy, &opts))
     })?;
     Ok(PyEvaluation { inner })
 }
@@ -343,13 +343,13 @@ pub fn compare_optimum<'py>(
             let policy = policy.core();
             same_product(product, policy)?;
             core_call(py, "compare_optimum", move || {
-                analysis::compare_policy(policy, &opts)
+                analysis::on_pool(|| analysis::compare_policy(policy, &opts))
             })?
         }
         (None, Some(q)) => {
             let q = q.as_slice()?.to_vec();
             core_call(py, "compare_optimum", move || {
-                analysis::compare_q(&p, &q, &opts)
+                analysis::on_pool(|| analysis::compare_q(&p, &q, &opts))
             })?
         }
         _ => return Err(PyValueError::new_err("give exactly one of policy= and q=")),

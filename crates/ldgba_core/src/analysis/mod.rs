@@ -38,3 +38,25 @@ pub use mec::{accepting_mecs, mec_decomposition, Mec};
 pub use optimum::{compare_policy, compare_q, optimal_policy, Comparison, OptimumOptions};
 pub use reach::{can_reach, max_reachability, prob1_states, Reachability, DEFAULT_EPSILON};
 pub use value_iteration::{policy_value, start_states, value_iteration, Optimum};
+
+/// Runs `f` on a thread of rayon's global pool while the caller waits, so that analyses
+/// started from several threads at once share the pool's threads instead of adding to them.
+///
+/// rayon's threads take the halves of a split analysis (another thread's queued work) before
+/// a job that was started later from outside the pool, so a call queued behind a split
+/// analysis runs when one of its threads frees (docs/performance.md, "The exact phase on the
+/// pool").
+pub fn on_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    rayon::scope(|_| f())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn on_pool_runs_on_a_pool_thread_and_returns_the_result() {
+        assert_eq!(rayon::current_thread_index(), None);
+        let (inside, v) = super::on_pool(|| (rayon::current_thread_index().is_some(), 7));
+        assert!(inside);
+        assert_eq!(v, 7);
+    }
+}
