@@ -23,7 +23,9 @@ use pyo3::prelude::*;
 /// The extension's allocator. The core builds models, products and analyses out of millions
 /// of small vectors; with mimalloc reading a 1.9·10⁶-state DRN file and checking `FG stop`
 /// took 5.3–5.9 s instead of 7.8–8.1 s, and peak RSS fell by 100 MB (docs/performance.md,
-/// "mimalloc"). The training loop allocates nothing and is not affected.
+/// "mimalloc"). The training loop allocates nothing and is not affected. Built without
+/// transparent huge pages (`no_thp`): their first touch stalled the exact phase of `train`
+/// by 1.5–2 s on that model ("Without huge pages"); `MIMALLOC_ALLOW_THP=1` turns them back on.
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
