@@ -107,15 +107,27 @@ fn can_reach_with(m: &ExplicitModel, target: &[bool], preds: &Preds) -> Vec<bool
 pub fn prob1_states(m: &ExplicitModel, target: &[bool]) -> Vec<bool> {
     let preds = predecessors(m);
     let can = can_reach_with(m, target, &preds);
-    prob1_with(m, target, &preds, can)
+    prob1_with(m, target, &preds, can).0
 }
 
-/// [`prob1_states`] from the states that can reach `target` (the first candidate set).
-fn prob1_with(m: &ExplicitModel, target: &[bool], preds: &Preds, can: Vec<bool>) -> Vec<bool> {
+/// [`prob1_states`] from the states that can reach `target` (the first candidate set), and
+/// for each of them but the targets the choice by which the last round reached it
+/// (`u32::MAX` elsewhere).
+///
+/// Those choices are an almost-sure strategy: each stays in the set, and each reaches, with
+/// positive probability, a state the round had reached before (the attractor strategy).
+fn prob1_with(
+    m: &ExplicitModel,
+    target: &[bool],
+    preds: &Preds,
+    can: Vec<bool>,
+) -> (Vec<bool>, Vec<u32>) {
     let n = m.num_states();
     let mut u = can;
+    let mut via = vec![u32::MAX; n];
     loop {
         let mut r = target.to_vec();
+        via.fill(u32::MAX);
         let mut queue: Vec<u32> = (0..n as u32).filter(|&x| target[x as usize]).collect();
         while let Some(t) = queue.pop() {
             for &(x, c) in preds.of(t) {
@@ -124,12 +136,13 @@ fn prob1_with(m: &ExplicitModel, target: &[bool], preds: &Preds, can: Vec<bool>)
                 }
                 if m.targets(c as usize).iter().all(|&y| u[y as usize]) {
                     r[x as usize] = true;
+                    via[x as usize] = c;
                     queue.push(x);
                 }
             }
         }
         if r == u {
-            return u;
+            return (u, via);
         }
         u = r;
     }
@@ -149,6 +162,14 @@ struct Quotient {
 impl Quotient {
     fn of(m: &ExplicitModel, target: &[bool], preds: &Preds, maybe: &[bool]) -> Quotient {
         let n = m.num_states();
+        if !maybe.contains(&true) {
+            // Everything decided by the graph: no end components to find, no order to sweep.
+            return Quotient {
+                node: vec![NONE; n],
+                node_start: vec![0],
+                node_choices: Vec::new(),
+            };
+        }
         let mut node = vec![NONE; n];
         let mut internal = vec![false; m.num_choices()];
         let mut n_nodes = 0u32;
@@ -270,13 +291,13 @@ pub fn max_reachability(
     let n = m.num_states();
     let preds = predecessors(m);
     let can = can_reach_with(m, target, &preds);
-    let prob1 = prob1_with(m, target, &preds, can.clone());
+    let (prob1, via) = prob1_with(m, target, &preds, can.clone());
     let maybe: Vec<bool> = (0..n).map(|x| can[x] && !prob1[x]).collect();
     let q = Quotient::of(m, target, &preds, &maybe);
     let (lo, hi, sweeps, converged) = q.iterate(m, &prob1, eps, max_sweeps);
     let lower: Vec<f64> = (0..n).map(|x| q.value(&lo, &prob1, x)).collect();
     let upper: Vec<f64> = (0..n).map(|x| q.value(&hi, &prob1, x)).collect();
-    let strategy = scheduler(m, target, &preds, &lower, &upper, &can);
+    let strategy = scheduler(m, &preds, (&lower, &upper), &can, (&prob1, &via));
     let prob0 = can.iter().map(|&c| !c).collect();
     Reachability {
         lower,
@@ -310,28 +331,35 @@ fn bfs_order(m: &ExplicitModel, target: &[bool], preds: &Preds, keep: &[bool]) -
     out
 }
 
-/// A maximizing memoryless choice per state: among the choices that may be optimal (their
-/// upper bound reaches the state's lower bound), one that gets closer to the target.
+/// A maximizing memoryless choice per state: on the probability-1 states the attractor
+/// choices `via` of [`prob1_with`]; elsewhere, among the choices that may be optimal (their
+/// upper bound reaches the state's lower bound), one that gets closer to those states.
 ///
 /// Any optimal-valued choice is not enough: inside an end component every internal choice
 /// attains the maximum and a scheduler picking only those would stay there forever. Ranking
-/// states by the length of a path of optimal choices to the target, and taking at each state
-/// a choice towards a smaller rank, makes progress with positive probability at every step.
+/// states by the length of a path of optimal choices to the probability-1 states (from which
+/// the attractor reaches the target almost surely), and taking at each state a choice towards
+/// a smaller rank, makes progress with positive probability at every step.
 fn scheduler(
     m: &ExplicitModel,
-    target: &[bool],
     preds: &Preds,
-    lower: &[f64],
-    upper: &[f64],
+    (lower, upper): (&[f64], &[f64]),
     can: &[bool],
+    (prob1, via): (&[bool], &[u32]),
 ) -> Vec<u32> {
     let n = m.num_states();
     let q = |v: &[f64], c: usize| -> f64 { m.successors(c).map(|(t, p)| p * v[t as usize]).sum() };
     let mut strategy: Vec<u32> = (0..n as u32)
-        .map(|x| m.choices(x).next().map_or(u32::MAX, |c| c as u32))
+        .map(|x| match via[x as usize] {
+            u32::MAX => m.choices(x).next().map_or(u32::MAX, |c| c as u32),
+            c => c,
+        })
         .collect();
-    let mut ranked = target.to_vec();
-    let mut queue: VecDeque<u32> = (0..n as u32).filter(|&x| target[x as usize]).collect();
+    let mut ranked = prob1.to_vec();
+    if (0..n).all(|x| ranked[x] || !can[x]) {
+        return strategy;
+    }
+    let mut queue: VecDeque<u32> = (0..n as u32).filter(|&x| prob1[x as usize]).collect();
     // Slack for rounding: a choice whose upper bound is below the state's lower bound by
     // more than this cannot be optimal.
     let slack = 1e-12;
