@@ -59,4 +59,16 @@ mod tests {
         assert!(inside);
         assert_eq!(v, 7);
     }
+
+    #[test]
+    fn a_panic_on_the_pool_reaches_the_callers_guard_with_its_message() {
+        let e = crate::panic_guard::catch("evaluate", || {
+            super::on_pool(|| -> u8 { panic!("bad chain {}", 3) })
+        })
+        .unwrap_err();
+        assert!(
+            e.starts_with("internal error in evaluate: bad chain 3 ("),
+            "{e}"
+        );
+    }
 }
