@@ -95,7 +95,7 @@ pub fn lexicographic_optimum(
     let sat_res = sat.residual(p, tol);
     // One set of reverse edges of the first stage for its 0/1 states, its sweeps and the
     // distances of `progress`.
-    let rev = Reverse::new(&rows, &sw, n, |_| true);
+    let rev = Reverse::new(&rows, &sw, n);
     let (one, known) = if sat == SatValue::Probability {
         // Pr(φ) = 1 and Pr(φ) = 0 from the graph alone: the sweeps only run in between.
         let (one, zero) = prob01(&rows, &sw, &sure, &rev);

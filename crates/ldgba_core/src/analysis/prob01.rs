@@ -5,10 +5,10 @@
 use super::rows::{Rows, Weights};
 
 /// The rows with an edge into each state, and their states: `row[start[y]..start[y + 1]]`
-/// for state y, over the successors of positive weight of the rows `admit` accepts
-/// (self-loops are not rows' successors, see [`Rows`]). The row's state is stored beside
-/// it because a backward search reads it for every edge, and a lookup in the rows would
-/// miss the cache on a large model.
+/// for state y, over the successors of positive weight of every row (self-loops are not
+/// rows' successors, see [`Rows`]); a search that admits only some rows filters them. The
+/// row's state is stored beside it because a backward search reads it for every edge, and a
+/// lookup in the rows would miss the cache on a large model.
 pub(crate) struct Reverse {
     start: Vec<u32>,
     row: Vec<u32>,
@@ -16,11 +16,11 @@ pub(crate) struct Reverse {
 }
 
 impl Reverse {
-    /// The reverse edges of the admitted rows over `n` states.
-    pub fn new(rows: &Rows, w: &Weights, n: usize, admit: impl Fn(usize) -> bool) -> Reverse {
+    /// The reverse edges of the rows over `n` states.
+    pub fn new(rows: &Rows, w: &Weights, n: usize) -> Reverse {
         let edges = |i: usize| (rows.start[i]..rows.start[i + 1]).filter(|&k| w.weight[k] > 0.0);
         let mut start = vec![0u32; n + 1];
-        for i in (0..rows.len()).filter(|&i| admit(i)) {
+        for i in 0..rows.len() {
             for k in edges(i) {
                 start[rows.next[k] as usize + 1] += 1;
             }
@@ -31,7 +31,7 @@ impl Reverse {
         let mut fill = start.clone();
         let mut row = vec![0u32; start[n] as usize];
         let mut state = vec![0u32; start[n] as usize];
-        for i in (0..rows.len()).filter(|&i| admit(i)) {
+        for i in 0..rows.len() {
             for k in edges(i) {
                 let y = rows.next[k] as usize;
                 row[fill[y] as usize] = i as u32;
@@ -62,7 +62,7 @@ impl Reverse {
 /// fixed point U of "the states that reach the target, with positive probability, by rows
 /// every successor of which is in U" (Baier & Katoen, Alg. 46; Storm's `performProb1E`).
 ///
-/// `rev` is `Reverse::new(rows, w, n, |_| true)`. A row with an outcome of weight 0 loses the
+/// `rev` is `Reverse::new(rows, w, n)`. A row with an outcome of weight 0 loses the
 /// objective there with positive probability unless that outcome has probability 0; with
 /// SatValue::Probability a pair is lost in full or not at all, and a row without any weight
 /// has no edge in `rev`, so the search never takes it.
@@ -149,7 +149,7 @@ mod tests {
             (5, 1.0, &[]),
         ]);
         let target = [false, false, false, true, false, false];
-        let rev = Reverse::new(&rows, &w, target.len(), |_| true);
+        let rev = Reverse::new(&rows, &w, target.len());
         let (one, zero) = prob01(&rows, &w, &target, &rev);
         assert_eq!(one, [true, true, false, true, false, false]);
         assert_eq!(zero, [false, false, true, false, false, true]);

@@ -297,7 +297,7 @@ pub fn max_reachability(
     let (lo, hi, sweeps, converged) = q.iterate(m, &prob1, eps, max_sweeps);
     let lower: Vec<f64> = (0..n).map(|x| q.value(&lo, &prob1, x)).collect();
     let upper: Vec<f64> = (0..n).map(|x| q.value(&hi, &prob1, x)).collect();
-    let strategy = scheduler(m, &preds, (&lower, &upper), &can, (&prob1, &via));
+    let strategy = scheduler(m, &preds, (&lower, &upper), &maybe, (&prob1, &via));
     let prob0 = can.iter().map(|&c| !c).collect();
     Reachability {
         lower,
@@ -332,8 +332,9 @@ fn bfs_order(m: &ExplicitModel, target: &[bool], preds: &Preds, keep: &[bool]) -
 }
 
 /// A maximizing memoryless choice per state: on the probability-1 states the attractor
-/// choices `via` of [`prob1_with`]; elsewhere, among the choices that may be optimal (their
-/// upper bound reaches the state's lower bound), one that gets closer to those states.
+/// choices `via` of [`prob1_with`]; on the undecided states `maybe`, among the choices that
+/// may be optimal (their upper bound reaches the state's lower bound), one that gets closer
+/// to those states; elsewhere the first choice.
 ///
 /// Any optimal-valued choice is not enough: inside an end component every internal choice
 /// attains the maximum and a scheduler picking only those would stay there forever. Ranking
@@ -344,7 +345,7 @@ fn scheduler(
     m: &ExplicitModel,
     preds: &Preds,
     (lower, upper): (&[f64], &[f64]),
-    can: &[bool],
+    maybe: &[bool],
     (prob1, via): (&[bool], &[u32]),
 ) -> Vec<u32> {
     let n = m.num_states();
@@ -355,17 +356,17 @@ fn scheduler(
             c => c,
         })
         .collect();
-    let mut ranked = prob1.to_vec();
-    if (0..n).all(|x| ranked[x] || !can[x]) {
+    if !maybe.contains(&true) {
         return strategy;
     }
+    let mut ranked = prob1.to_vec();
     let mut queue: VecDeque<u32> = (0..n as u32).filter(|&x| prob1[x as usize]).collect();
     // Slack for rounding: a choice whose upper bound is below the state's lower bound by
     // more than this cannot be optimal.
     let slack = 1e-12;
     while let Some(t) = queue.pop_front() {
         for &(x, c) in preds.of(t) {
-            if ranked[x as usize] || !can[x as usize] {
+            if ranked[x as usize] || !maybe[x as usize] {
                 continue;
             }
             if q(upper, c as usize) + slack >= lower[x as usize] {
@@ -377,7 +378,7 @@ fn scheduler(
     }
     // Rounding could leave a state unranked; the best lower-bound choice is then the fallback.
     for x in 0..n as u32 {
-        if can[x as usize] && !ranked[x as usize] {
+        if maybe[x as usize] && !ranked[x as usize] {
             let best = m
                 .choices(x)
                 .max_by(|&a, &b| q(lower, a).total_cmp(&q(lower, b)));

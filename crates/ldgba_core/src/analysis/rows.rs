@@ -215,8 +215,8 @@ impl Rows {
         self.iterate_with(w, values, filters, (tol, max_sweeps), None)
     }
 
-    /// [`Rows::iterate`] with the reverse edges of `w` over every row where the caller has
-    /// them already (`Reverse::new(rows, w, n, |_| true)`), so that it need not build its own.
+    /// [`Rows::iterate`] with the reverse edges of `w` where the caller has them already
+    /// (`Reverse::new(rows, w, n)`), so that it need not build its own.
     pub fn iterate_with(
         &self,
         w: &Weights,
@@ -255,7 +255,7 @@ impl Rows {
         let rev = match shared {
             Some(r) => r,
             None => {
-                own = Reverse::new(self, w, n, admit);
+                own = Reverse::new(self, w, n);
                 &own
             }
         };
